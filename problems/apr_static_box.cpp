@@ -32,9 +32,11 @@ RunSpec run(const std::string& label, long dim, long nx, long levels, const std:
 // The remedies compared in the full tier (1D and 2D, one level, refine): see the report table.
 const std::vector<std::pair<std::string, std::vector<std::string>>>& remedies() {
   static const std::vector<std::pair<std::string, std::vector<std::string>>> r{
-      {"plain", {"apr.split_h_factor=0.2", "apr.split_nn_factor=0.35", "apr.buffer=0"}},
-      {"buffer", {"apr.split_h_factor=0.2", "apr.split_nn_factor=0.35"}},
-      {"buffer_sep050", {}},  // the default
+      {"plain", {"apr.split_h_factor=0.2", "apr.split_nn_factor=0.35", "apr.buffer=0", "number_density_h=false"}},
+      {"buffer", {"apr.split_h_factor=0.2", "apr.split_nn_factor=0.35", "number_density_h=false"}},
+      {"buffer_sep050_massh", {"number_density_h=false"}},
+      {"buffer_sep050", {}},  // the default: number-density h
+      {"plain_numberh", {"apr.split_h_factor=0.2", "apr.split_nn_factor=0.35", "apr.buffer=0"}},
       {"buffer_sep035", {"apr.split_h_factor=1", "apr.split_nn_factor=0.35"}},
       {"buffer_sep050_relax5", {"apr.relax_iterations=5"}},
       {"buffer_sep050_relax20", {"apr.relax_iterations=20"}},
@@ -72,8 +74,9 @@ APRSPH_PROBLEM(apr_static_box) {
   p.runs = runs;
   const std::vector<Tier> st{Tier::smoke, Tier::standard, Tier::full};
   const std::string asym = "apr_asymmetric_split";
-  // Blip thresholds are regression gates at ~1.3x the measured value: the issue's 1% target is NOT
-  // met yet (the dipole at the mass jump is the SPH equilibrium there; see the remedy table).
+  // Blip thresholds are regression gates at ~1.3x the measured value with the default remedies
+  // (number-density h, 0.5 r_nn children, merge buffer): the issue's 1% target is NOT met (the
+  // dipole at the mass jump is the SPH force equilibrium there; see the remedy table).
   p.checks = {
       {"com_d1", "com_drift", "d1_l1_refine", CheckKind::conservation_bound, 1e-10, 0.0, st,
        "children symmetric about the parent keep the centre of mass (gas at rest): measured 2.5e-14 lattice "
@@ -81,29 +84,30 @@ APRSPH_PROBLEM(apr_static_box) {
        {asym}},
       {"com_d3", "com_drift", "d3_l1_refine", CheckKind::conservation_bound, 1e-10, 0.0, st,
        "3D centre of mass: measured 2.1e-14 spacings; an asymmetric split moves it 2.1e-3", {asym}},
-      {"blip_max_d1", "blip_max", "d1_l1_refine", CheckKind::below, 0.12, 0.0, st,
-       "peak |drho/rho| within 2h of the boundary, 1D, one level, 10 zone crossings: measured 9.05% (dipole "
-       "+3.7% coarse side, -6% fine side; Phantom: -2.5%/+3%, single particles 7-21%); issue target 1% not "
-       "met; bound 1.33x; an asymmetric split gives 21%",
+      {"blip_max_d1", "blip_max", "d1_l1_refine", CheckKind::below, 0.085, 0.0, st,
+       "peak |drho/rho| within 2h of the boundary, 1D, one level, 10 zone crossings: measured 6.59% (dipole "
+       "+2.7% coarse side, -5.5% fine side; 9.05% with mass-based h; Phantom: -2.5%/+3%, single particles "
+       "7-21%); issue target 1% not met; bound 1.29x; an asymmetric split gives 21%",
        {asym}},
-      {"blip_max_d2", "blip_max", "d2_l1_refine", CheckKind::below, 0.18, 0.0, st,
-       "2D disc zone: measured 14.0% (without the merge buffer 2118%: hovering children merged back); bound "
-       "1.29x; an asymmetric split gives 34.7%",
+      {"blip_max_d2", "blip_max", "d2_l1_refine", CheckKind::below, 0.065, 0.0, st,
+       "2D disc zone: measured 5.01% (14.0% with mass-based h; without the merge buffer 2118%: hovering "
+       "children merged back); bound 1.3x; an asymmetric split gives 12.8%",
        {asym}},
-      {"blip_rms_d1", "blip_rms", "d1_l1_refine", CheckKind::below, 0.07, 0.0, st,
-       "rms |drho/rho| in the band: measured 5.6% (the paper's ~5% blip); bound 1.25x; asymmetric split 11.6%",
+      {"blip_rms_d1", "blip_rms", "d1_l1_refine", CheckKind::below, 0.05, 0.0, st,
+       "rms |drho/rho| in the band: measured 4.0% (5.6% with mass-based h; the paper's ~5% blip); bound "
+       "1.25x; asymmetric split 13.1%",
        {asym}},
-      {"background_rms_d1", "background_rms", "d1_l1_refine", CheckKind::below, 0.012, 0.0, st,
-       "rms |drho/rho| away from the boundary (noise radiated by the split): measured 0.88% (Phantom ~1%); "
-       "bound 1.36x; asymmetric split 2.05%",
+      {"background_rms_d1", "background_rms", "d1_l1_refine", CheckKind::below, 0.0085, 0.0, st,
+       "rms |drho/rho| away from the boundary (noise radiated by the split): measured 0.65% (0.88% with "
+       "mass-based h; Phantom ~1%); bound 1.31x; asymmetric split 2.15%",
        {asym}},
-      {"v_noise_d3", "v_noise", "d3_l1_refine", CheckKind::below, 0.035, 0.0, st,
-       "peak rms speed / c_s in gas that should be at rest, 3D: measured 2.27% (Phantom's Sod: 1.2e-2); bound "
-       "1.54x; asymmetric split 6.35%",
+      {"v_noise_d3", "v_noise", "d3_l1_refine", CheckKind::below, 0.02, 0.0, st,
+       "peak rms speed / c_s in gas that should be at rest, 3D: measured 1.53% (2.27% with mass-based h; "
+       "Phantom's Sod: 1.2e-2); bound 1.31x; asymmetric split 5.7%",
        {asym}},
-      {"energy_d1", "energy_drift", "d1_l1_refine", CheckKind::conservation_bound, 1.5e-4, 0.0, st,
+      {"energy_d1", "energy_drift", "d1_l1_refine", CheckKind::conservation_bound, 6e-5, 0.0, st,
        "splits conserve kinetic + thermal exactly (ledger 0); what is left is leapfrog error of the relaxing "
-       "children: measured 7.0e-5; asymmetric split 1.9e-4",
+       "children: measured 4.0e-5 (bound 1.5x); asymmetric split 2.9e-4",
        {asym}},
   };
   return p;

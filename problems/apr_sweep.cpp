@@ -62,17 +62,19 @@ APRSPH_PROBLEM(apr_sweep) {
   p.checks = {
       {"ledger_energy_d1_m2", "ledger_energy", "d1_l1_m2", CheckKind::conservation_bound, 1e-13, 0.0, st,
        "the merge heats by mu/2 |dv|^2, so splits and merges change kinetic + thermal only by round-off: "
-       "measured 1.4e-16 over 176 events; without the fix 7.9e-4",
+       "measured 8.2e-16; without the fix 3.3e-5",
        {noheat}},
       {"ledger_energy_d2_m2", "ledger_energy", "d2_l1_m2", CheckKind::conservation_bound, 1e-13, 0.0, st,
-       "2D: measured 6.5e-16 over 258 events; without the fix 2.2e-4", {noheat}},
-      {"energy_d1_m2", "energy_drift", "d1_l1_m2", CheckKind::conservation_bound, 5e-3, 0.0, st,
-       "total energy over the run (leapfrog error of the split children at Mach 2): measured 2.05e-3; "
-       "without the merge fix 2.35e-2",
-       {noheat}},
-      {"v_noise_d1_m2", "v_noise", "d1_l1_m2", CheckKind::below, 0.1, 0.0, st,
-       "peak rms speed / c_s left by a Mach-2 sweep: measured 8.2%; bound 1.22x; without the merge fix 22.5%",
-       {noheat}},
+       "2D: measured 1.2e-16; without the fix 1.4e-4", {noheat}},
+      {"energy_d1_m2", "energy_drift", "d1_l1_m2", CheckKind::conservation_bound, 1e-3, 0.0, st,
+       "total energy over the run (leapfrog error of the split children at Mach 2): measured 6.8e-4 (2.05e-3 "
+       "with mass-based h); bound 1.48x; an asymmetric split gives 1.7e-3 (the merge fix is now below this "
+       "drift: 6.4e-4 without it; the ledger checks catch it)",
+       {asym}},
+      {"v_noise_d1_m2", "v_noise", "d1_l1_m2", CheckKind::below, 0.026, 0.0, st,
+       "peak rms speed / c_s left by a Mach-2 sweep: measured 2.04% (8.2% with mass-based h); bound 1.27x; "
+       "an asymmetric split gives 4.15%",
+       {asym}},
       {"momentum_d1_m01", "momentum_drift", "d1_l1_m01", CheckKind::conservation_bound, 1e-12, 0.0, st,
        "issue target 1e-12 relative: measured 9.9e-17; an asymmetric pair force gives 1.4e-2", {sym}},
       {"momentum_d2_m2", "momentum_drift", "d2_l1_m2", CheckKind::conservation_bound, 1e-12, 0.0, st,
@@ -83,9 +85,9 @@ APRSPH_PROBLEM(apr_sweep) {
        {asym, sym}},
       {"com_d2_m2", "com_drift", "d2_l1_m2", CheckKind::conservation_bound, 1e-10, 0.0, st,
        "2D: measured 4e-15; asymmetric split 1.9e-2, asymmetric force 1.7e-3", {asym, sym}},
-      {"blip_max_d1_m01", "blip_max", "d1_l1_m01", CheckKind::below, 0.25, 0.0, st,
-       "peak |drho/rho| within 2h of the moving boundary at Mach 0.1: measured 20.1% (regression gate 1.24x; "
-       "the issue's 1% is not met); asymmetric split 105%",
+      {"blip_max_d1_m01", "blip_max", "d1_l1_m01", CheckKind::below, 0.105, 0.0, st,
+       "peak |drho/rho| within 2h of the moving boundary at Mach 0.1: measured 8.38% (20.1% with mass-based "
+       "h; regression gate 1.25x; the issue's 1% is not met); asymmetric split 21.2%",
        {asym}},
   };
   return p;

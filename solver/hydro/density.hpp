@@ -1,6 +1,8 @@
 // Density and smoothing length solved together (grad-h SPH): rho_i = sum_j m_j W(r_ij, h_i) and
 // h_i = h_fact (m_i/rho_i)^(1/d), by Newton-Raphson with a bisection fallback (Price 2012,
-// J. Comp. Phys. 231, 759, sec. 3.1.1-3.1.3; Springel & Hernquist 2002 for Omega).
+// J. Comp. Phys. 231, 759, sec. 3.1.1-3.1.3; Springel & Hernquist 2002 for Omega). Optionally
+// h_i = h_fact n_i^(-1/d) from the number density n_i = sum_j W(r_ij, h_i) (Hopkins 2013,
+// MNRAS 428, 2840, sec. 2), with rho_i still the mass-weighted sum; see HydroConfig.
 #pragma once
 #include <cmath>
 #include <string>
@@ -34,19 +36,23 @@ struct DensityStats {
 namespace detail {
 
 // One particle's neighbour candidates reduced to what the h iteration needs: distance, mass and
-// m_j (v_i - v_j).(x_i - x_j) / r for the velocity divergence.
+// m_j (v_i - v_j).(x_i - x_j) / r for the velocity divergence (mvr; vr is the same without m_j,
+// filled only for number-density smoothing lengths).
 struct Candidates {
-  std::vector<double> r, m, mvr;
+  std::vector<double> r, m, mvr, vr;
+  bool with_vr = false;
   template <int D>
   void fill(const ParticleSet<D>& p, const std::vector<Vec<D>>& vel, int i, const std::vector<Neighbour<D>>& nb) {
     r.clear();
     m.clear();
     mvr.clear();
+    vr.clear();
     for (const auto& n : nb) {
       const double rr = std::sqrt(n.r2);
       r.push_back(rr);
       m.push_back(p.mass[n.j]);
       mvr.push_back(rr > 0.0 ? p.mass[n.j] * (vel[i] - vel[n.j]).dot(n.dx) / rr : 0.0);
+      if (with_vr) vr.push_back(rr > 0.0 ? (vel[i] - vel[n.j]).dot(n.dx) / rr : 0.0);
     }
   }
   // The same from a cell cache: the entries within `search` of particle i, in cache order.
@@ -63,6 +69,7 @@ struct Candidates {
     r.resize(ns);
     m.resize(ns);
     mvr.resize(ns);
+    vr.resize(with_vr ? ns : 0);
     for (int a = 0; a < ns; ++a) {
       const int k = sel[a];
       const Vec<D> dx = c.dx(xi, k);
@@ -71,6 +78,7 @@ struct Candidates {
       r[a] = rr;
       m[a] = p.mass[j];
       mvr[a] = rr > 0.0 ? p.mass[j] * (vi - vel[j]).dot(dx) / rr : 0.0;
+      if (with_vr) vr[a] = rr > 0.0 ? (vi - vel[j]).dot(dx) / rr : 0.0;
     }
   }
   std::vector<int> sel;
@@ -78,15 +86,18 @@ struct Candidates {
 
 struct Sums {
   double rho = 0.0, drho_dh = 0.0, divv_raw = 0.0;  // divv_raw = sum m_j v_ij.rhat dW/dr
+  double n = 0.0, dn_dh = 0.0, divv_n_raw = 0.0;    // the same without m_j (kNumber only)
   int count = 0;
 };
 
-// Kernel sums at trial h: rho(h), d rho/dh (Price 2012 eq. 28) and the divergence sum.
-template <class K, int D>
+// Kernel sums at trial h: rho(h), d rho/dh (Price 2012 eq. 28) and the divergence sum; with
+// kNumber also the number density n(h), dn/dh and the unweighted divergence sum.
+template <class K, int D, bool kNumber = false>
 inline Sums density_sums(const Candidates& c, double h) {
   Sums s;
   const double hinv = 1.0 / h;
   double f_sum = 0.0, dh_sum = 0.0, dv_sum = 0.0;
+  double nf_sum = 0.0, ndh_sum = 0.0, ndv_sum = 0.0;
   for (std::size_t k = 0; k < c.r.size(); ++k) {
     const double q = c.r[k] * hinv;
     if (q >= K::kSupport) continue;
@@ -94,12 +105,22 @@ inline Sums density_sums(const Candidates& c, double h) {
     f_sum += c.m[k] * f;
     dh_sum += c.m[k] * (D * f + q * df);
     dv_sum += c.mvr[k] * df;
+    if constexpr (kNumber) {
+      nf_sum += f;
+      ndh_sum += D * f + q * df;
+      ndv_sum += c.vr[k] * df;
+    }
     ++s.count;
   }
   const double norm_hd = K::norm() * K::ipow(hinv);
   s.rho = norm_hd * f_sum;
   s.drho_dh = -norm_hd * hinv * dh_sum;
   s.divv_raw = norm_hd * hinv * dv_sum;
+  if constexpr (kNumber) {
+    s.n = norm_hd * nf_sum;
+    s.dn_dh = -norm_hd * hinv * ndh_sum;
+    s.divv_n_raw = norm_hd * hinv * ndv_sum;
+  }
   return s;
 }
 
@@ -123,11 +144,14 @@ DensityStats compute_density(ParticleSet<D>& p, const NeighbourTree<D>& tree, co
     std::vector<int> cell_nodes, offsets, members;
     if (use_cells) tree.group_by_cell(active, kCellSize, cell_nodes, offsets, members);
     const int n_groups = use_cells ? static_cast<int>(cell_nodes.size()) : n_active;
+    const bool number = cfg.number_density_h;
+    if (number) p.enable_number_density();
     std::string failure;
 #pragma omp parallel if (n_active > kParallelThreshold)
     {
       std::vector<Neighbour<D>> nb;
       detail::Candidates cand;
+      cand.with_vr = number;
       CellCache<D> cache;
       DensityStats local;
       // One particle's h-rho iteration; candidates from the cell cache while the search radius
@@ -151,10 +175,11 @@ DensityStats compute_density(ParticleSet<D>& p, const NeighbourTree<D>& tree, co
         detail::Sums sums;
         for (int it = 0; it < 100; ++it) {
           ++local.iterations;
-          sums = detail::density_sums<K, D>(cand, h);
-          const double rho_h = density_from_h<D>(m, h, cfg.h_fact);
-          const double f = sums.rho - rho_h;
-          const double fp = sums.drho_dh + D * rho_h / h;
+          // The root of f(h) = sum - target(h): rho against h_fact^d m / h^d, or n against h_fact^d / h^d.
+          sums = number ? detail::density_sums<K, D, true>(cand, h) : detail::density_sums<K, D>(cand, h);
+          const double target = density_from_h<D>(number ? 1.0 : m, h, cfg.h_fact);
+          const double f = (number ? sums.n : sums.rho) - target;
+          const double fp = (number ? sums.dn_dh : sums.drho_dh) + D * target / h;
           if (f < 0) hlo = std::max(hlo, h); else hhi = std::min(hhi, h);
           double h_new = (fp > 0) ? h - f / fp : -1.0;
           // Bisection fallback when Newton leaves the bracket or the step is wild.
@@ -180,14 +205,28 @@ DensityStats compute_density(ParticleSet<D>& p, const NeighbourTree<D>& tree, co
                     (h >= 0.99 * h_max ? " (h exceeds half the periodic box over the kernel support)" : "");
           return;
         }
+        p.h[i] = h;
+        local.neighbours += sums.count;
+        if (number) {
+          // Hopkins 2013 sec. 2 with x~ = 1 (h from n) and x = m (rho the mass sum):
+          // d rho_i/dx = sum_j (m_j + psi_i) grad W_ij(h_i), psi_i = -(h_i/(d n_i Omega_n,i)) d rho_i/dh,
+          // Omega_n,i = 1 + (h_i/(d n_i)) dn_i/dh. Equal masses give m_j + psi_i = m/Omega_i (grad-h).
+          const double n = density_from_h<D>(1.0, h, cfg.h_fact);
+          const double omega_n = 1.0 + h / (D * n) * sums.dn_dh;
+          const double psi = -h / (D * n * omega_n) * sums.drho_dh;
+          p.rho[i] = sums.rho;
+          p.omega[i] = omega_n;
+          p.psi[i] = psi;
+          // div v_i = -(1/rho_i) sum_j (m_j + psi_i) v_ij . grad_i W_ij(h_i), from d rho_i/dt.
+          p.divv[i] = -(sums.divv_raw + psi * sums.divv_n_raw) / sums.rho;
+          return;
+        }
         const double rho = density_from_h<D>(m, h, cfg.h_fact);
         const double omega = 1.0 + h / (D * rho) * sums.drho_dh;
-        p.h[i] = h;
         p.rho[i] = rho;
         p.omega[i] = omega;
         // div v_i = -(1/(Omega_i rho_i)) sum_j m_j v_ij . grad_i W_ij(h_i)  (Price 2012 eq. 26)
         p.divv[i] = -sums.divv_raw / (omega * rho);
-        local.neighbours += sums.count;
       };
 #pragma omp for schedule(dynamic, 1)
       for (int g = 0; g < n_groups; ++g) {

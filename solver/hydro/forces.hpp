@@ -4,6 +4,7 @@
 #pragma once
 #include <cmath>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "solver/core/defects.hpp"
@@ -34,11 +35,14 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
     const double norm_factor = defects.kernel_norm_factor;
     const bool conduct = evolve_u && cfg.alpha_u > 0.0;
     // Per-particle quantities used by every pair, computed once: P/(Omega rho^2), 1/(Omega rho), c, P.
+    // With number-density smoothing lengths Omega is 1 here and the grad-h term enters per pair
+    // as (1 + psi_a/m_b) (Hopkins 2013, MNRAS 428, 2840, sec. 2; see density.hpp).
+    const bool number = cfg.number_density_h;
     const std::size_t n = p.size();
     std::vector<double> pro(n), orho(n), cs(n), pres(n), hinv(n), gnorm(n);
 #pragma omp parallel for schedule(static) if (n > static_cast<std::size_t>(kParallelThreshold))
     for (std::size_t j = 0; j < n; ++j) {
-      const double omega = defects.drop_grad_h ? 1.0 : p.omega[j];
+      const double omega = (defects.drop_grad_h || number) ? 1.0 : p.omega[j];
       pres[j] = cfg.eos.pressure(p.rho[j], u[j]);
       cs[j] = cfg.eos.sound_speed(p.rho[j], u[j]);
       pro[j] = pres[j] / (omega * p.rho[j] * p.rho[j]);
@@ -58,7 +62,8 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
       std::vector<int> sel;
       double dt_local = INFINITY;
       long pairs_local = 0;
-      auto force_one = [&](int i, CellCache<D>* cc) {
+      auto force_one = [&](int i, CellCache<D>* cc, auto number_tag) {
+        constexpr bool kNumber = decltype(number_tag)::value;
         if (p.fixed[i]) {
           p.acc[i].setZero();
           p.dudt[i] = 0.0;
@@ -74,15 +79,22 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
         double dudt = 0.0, vsig_max = c_i;
         const Vec<D> v_i = vel[i];
         const double rho_i = p.rho[i], u_i = u[i];
+        const double m_i = p.mass[i];
+        const double psi_i = kNumber && !defects.drop_grad_h ? p.psi[i] : 0.0;
         auto pair = [&](int j, double r2, const Vec<D>& dx) {
           if (j == i) return;
           ++pairs_local;
           const double r = std::sqrt(r2);
           const double rinv = 1.0 / r;
-          // dW/dr at h_i and h_j (zero outside each support).
-          const double dwi = gnorm_i * K::df(r * hi_inv);
-          const double dwj = gnorm[j] * K::df(r * hinv[j]);
           const double m_j = p.mass[j];
+          // dW/dr at h_i and h_j (zero outside each support), with the grad-h factors
+          // (1 + psi_i/m_j) and (1 + psi_j/m_i) of number-density smoothing lengths folded in.
+          double dwi = gnorm_i * K::df(r * hi_inv);
+          double dwj = gnorm[j] * K::df(r * hinv[j]);
+          if constexpr (kNumber) {
+            dwi *= 1.0 + psi_i / m_j;
+            if (!defects.drop_grad_h) dwj *= 1.0 + p.psi[j] / m_i;
+          }
           const double c_j = cs[j];
           const double vdotr = (v_i - vel[j]).dot(dx) * rinv;
           double g = defects.break_symmetry ? 2.0 * pro_i * dwi : pro_i * dwi + pro[j] * dwj;  // along rhat
@@ -123,7 +135,8 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
 #pragma omp for schedule(dynamic, 1)
       for (int g = 0; g < n_groups; ++g) {
         if (!use_cells) {
-          force_one(active[g], nullptr);
+          if (number) force_one(active[g], nullptr, std::true_type{});
+          else force_one(active[g], nullptr, std::false_type{});
           continue;
         }
         const int b = offsets[g], e = offsets[g + 1];
@@ -133,7 +146,10 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
         // A radius beyond half a periodic length could see two images of one particle.
         const bool cached = K::kSupport * std::max(hq, tree.hmax()) < half_lmin;
         if (cached) tree.collect_symmetric(lo, hi, hq, K::kSupport, cache);
-        for (int a = b; a < e; ++a) force_one(members[a], cached ? &cache : nullptr);
+        for (int a = b; a < e; ++a) {
+          if (number) force_one(members[a], cached ? &cache : nullptr, std::true_type{});
+          else force_one(members[a], cached ? &cache : nullptr, std::false_type{});
+        }
       }
 #pragma omp critical
       {

@@ -14,7 +14,14 @@ constexpr int kCellSize = 24;
 
 struct HydroConfig {
   kernels::KernelKind kernel = kernels::KernelKind::quintic;
-  double h_fact = 1.0;        // h = h_fact (m/rho)^(1/d)
+  double h_fact = 1.0;        // h = h_fact (m/rho)^(1/d), or h_fact n^(-1/d) (number_density_h)
+  // Smoothing lengths from the particle number density n_i = sum_j W(r_ij, h_i) rather than from
+  // rho_i/m_i, with the density still the mass-weighted sum (Hopkins 2013, MNRAS 428, 2840, sec. 2:
+  // the h-determining weight x~ = 1, the volume weight x = m). With unequal masses (APR) h then
+  // varies smoothly across a mass jump instead of jumping with m^(1/d), which removes the
+  // scatter-versus-gather pressure imbalance behind the density blip at a refinement boundary.
+  // Identical to the mass-based h for equal masses. Needs the per-particle psi field (APR module).
+  bool number_density_h = false;
   double h_tolerance = 1e-6;  // relative convergence of the h-rho iteration (Phantom: 1e-4)
   Eos eos;
   // Artificial viscosity (Monaghan 1997 signal velocity, Price et al. 2018 eqs. 40-42).

@@ -177,6 +177,7 @@ void write_snapshot(const std::string& path, const Simulation<D>& sim, const Sna
       write_attr(grp, "next_id", p.ids.next);
       write_attr(grp, "id_stride", p.ids.stride);
       write_attr(grp, "apr_enabled", p.apr_enabled() ? 1 : 0);
+      write_attr(grp, "number_density_enabled", p.number_density_enabled() ? 1 : 0);
       double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
       int per[3] = {0, 0, 0};
       for (int k = 0; k < D; ++k) {
@@ -244,6 +245,10 @@ SnapshotMeta read_snapshot(const std::string& path, Simulation<D>& sim) {
   }
   auto& p = sim.particles;
   p = ParticleSet<D>(apr != 0);
+  int number_density = 0;  // absent in files written before number-density smoothing lengths
+  if (H5Aexists(grp, "number_density_enabled") > 0 && read_attr(grp, "number_density_enabled", &number_density, 1) &&
+      number_density != 0)
+    p.enable_number_density();
   if (!read_attr(grp, "next_id", &p.ids.next, 1) || !read_attr(grp, "id_stride", &p.ids.stride, 1))
     throw InputError("snapshot " + path + " is missing the particle ID counter");
   if (H5Lexists(grp, "Parameters", H5P_DEFAULT) > 0) {

@@ -7,7 +7,8 @@ namespace aprsph {
 
 // Which part of the solver needs a field. A field of an absent module is never allocated,
 // so a scene pays memory only for the physics it uses.
-enum class Module : std::uint8_t { core, apr };
+// `number_density` holds what number-density smoothing lengths add (HydroConfig::number_density_h).
+enum class Module : std::uint8_t { core, apr, number_density };
 
 // What a field is for: `state` is evolved and needed for a bit-identical restart; `derived`
 // is recomputed from the state each step but written so snapshots are self-describing.
@@ -39,6 +40,7 @@ struct FieldInfo {
   X(rho, double, false, "Density", "mass/length^D", Role::derived, Module::core)               \
   X(omega, double, false, "GradH", "1", Role::derived, Module::core)                           \
   X(level, std::int8_t, false, "RefinementLevel", "1", Role::state, Module::apr)               \
-  X(parent_id, std::uint64_t, false, "ParentIDs", "1", Role::state, Module::apr)
+  X(parent_id, std::uint64_t, false, "ParentIDs", "1", Role::state, Module::apr)               \
+  X(psi, double, false, "GradHMass", "mass", Role::derived, Module::number_density)
 
 }  // namespace aprsph

@@ -35,13 +35,22 @@ class ParticleSet {
 
   explicit ParticleSet(bool with_apr = false) : apr_enabled_(with_apr) {}
 
-  bool enabled(Module m) const { return m == Module::core || (m == Module::apr && apr_enabled_); }
+  bool enabled(Module m) const {
+    return m == Module::core || (m == Module::apr && apr_enabled_) ||
+           (m == Module::number_density && number_density_enabled_);
+  }
   bool apr_enabled() const { return apr_enabled_; }
   void enable_apr() {
     if (apr_enabled_) return;
     apr_enabled_ = true;
     level.assign(size(), 0);
     parent_id.assign(size(), 0);
+  }
+  bool number_density_enabled() const { return number_density_enabled_; }
+  void enable_number_density() {
+    if (number_density_enabled_) return;
+    number_density_enabled_ = true;
+    psi.assign(size(), 0.0);
   }
 
   std::size_t size() const { return pos.size(); }
@@ -107,6 +116,7 @@ class ParticleSet {
 
  private:
   bool apr_enabled_ = false;
+  bool number_density_enabled_ = false;
 };
 
 }  // namespace aprsph

@@ -44,7 +44,7 @@ struct RandomScene {
   NeighbourTree<D> tree;
   HydroConfig cfg;
   std::vector<int> active;
-  explicit RandomScene(unsigned seed, int n) {
+  explicit RandomScene(unsigned seed, int n, bool number_density_h = false, bool mixed_mass = true) {
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> u(0, 1);
     box.periodic.fill(true);
@@ -52,13 +52,14 @@ struct RandomScene {
     for (int i = 0; i < n; ++i) {
       Vec<D> v;
       for (int k = 0; k < D; ++k) v[k] = u(rng) - 0.5;
-      const double m = (u(rng) < 0.5 ? 1.0 : 0.5) / n;  // factor-2 mass ratio, as across APR levels
+      const double m = (u(rng) < 0.5 || !mixed_mass ? 1.0 : 0.5) / n;  // factor-2 ratio, as across APR levels
       p.append(test_util::random_point(rng, box), v, m, h0, 0.5 + u(rng));
       p.alpha.back() = u(rng);
     }
     cfg.kernel = kernels::KernelKind::wendland2;
     cfg.h_fact = 1.2;
     cfg.eos.gamma = 5.0 / 3.0;
+    cfg.number_density_h = number_density_h;
     tree.build(p.pos, p.h, box);
     active.resize(p.size());
     std::iota(active.begin(), active.end(), 0);
@@ -155,4 +156,74 @@ TEST(Forces, DroppedGradHChangesForces) {
   double diff = 0.0;
   for (std::size_t i = 0; i < good.size(); ++i) diff += (good[i] - s.p.acc[i]).norm();
   EXPECT_GT(diff, 0.0);
+}
+
+// ---- Number-density smoothing lengths (HydroConfig::number_density_h, Hopkins 2013) ----------
+
+// With equal masses n = rho/m, so h, rho, Omega, div v and the forces are those of the mass-based
+// scheme; only the order of floating-point operations differs (bound: 1e-10 relative, the h
+// tolerance of 1e-12 used here times the condition of the sums).
+TEST(NumberDensityH, EqualMassesGiveTheMassBasedScheme) {
+  RandomScene<3> a(21, 1500, false, false), b(21, 1500, true, false);
+  a.cfg.h_tolerance = b.cfg.h_tolerance = 1e-12;
+  compute_density(a.p, a.tree, a.box, a.cfg, a.p.vel, a.active);
+  compute_density(b.p, b.tree, b.box, b.cfg, b.p.vel, b.active);
+  a.tree.refit(a.p.pos, a.p.h);
+  b.tree.refit(b.p.pos, b.p.h);
+  compute_forces(a.p, a.tree, a.cfg, a.p.vel, a.p.u, a.active);
+  compute_forces(b.p, b.tree, b.cfg, b.p.vel, b.p.u, b.active);
+  double acc_scale = 0.0;
+  for (std::size_t i = 0; i < a.p.size(); ++i) acc_scale = std::max(acc_scale, a.p.acc[i].norm());
+  for (std::size_t i = 0; i < a.p.size(); ++i) {
+    EXPECT_NEAR(b.p.h[i] / a.p.h[i], 1.0, 1e-10);
+    EXPECT_NEAR(b.p.rho[i] / a.p.rho[i], 1.0, 1e-10);
+    EXPECT_NEAR((b.p.acc[i] - a.p.acc[i]).norm() / acc_scale, 0.0, 1e-9);
+  }
+}
+
+// The psi term is the whole point: d rho_i/dt = -rho_i div v_i must equal the rate of the converged
+// kernel sum when every particle moves with its velocity and h is re-solved (central difference over
+// +-dt/2, error O(dt^2), measured 2.4e-6 at dt = 1e-5 and 1e-7 at 2e-6; a missing or wrong psi is off by O(Omega - 1), percent).
+TEST(NumberDensityH, DensityRateMatchesFiniteDifference) {
+  const double dt = 2e-6;
+  RandomScene<2> s(31, 1000, true);
+  s.cfg.h_tolerance = 1e-14;
+  compute_density(s.p, s.tree, s.box, s.cfg, s.p.vel, s.active);
+  auto shifted = [&](double t) {
+    auto q = s.p;
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      q.pos[i] += t * q.vel[i];
+      s.box.wrap(q.pos[i]);
+    }
+    NeighbourTree<2> tree;
+    tree.build(q.pos, q.h, s.box);
+    compute_density(q, tree, s.box, s.cfg, q.vel, s.active);
+    return q.rho;
+  };
+  const auto ahead = shifted(0.5 * dt), behind = shifted(-0.5 * dt);
+  double worst = 0.0, scale = 0.0;
+  for (std::size_t i = 0; i < s.p.size(); ++i) {
+    const double rate = -s.p.rho[i] * s.p.divv[i];
+    worst = std::max(worst, std::abs((ahead[i] - behind[i]) / dt - rate));
+    scale = std::max(scale, std::abs(rate));
+  }
+  EXPECT_LT(worst / scale, 1e-6);
+}
+
+// Mixed factor-2 masses: the pair terms stay antisymmetric, so momentum and (without dissipation)
+// energy are conserved to round-off as in the mass-based scheme (relative 1e-13).
+TEST(NumberDensityH, ConservesMomentumAndEnergyWithMixedMasses) {
+  RandomScene<3> s(41, 2000, true);
+  s.cfg.alpha_u = 0.0;
+  compute_forces(s.p, s.tree, s.cfg, s.p.vel, s.p.u, s.active);
+  Vec<3> total = Vec<3>::Zero();
+  double scale = 0.0, dedt = 0.0, escale = 0.0;
+  for (std::size_t i = 0; i < s.p.size(); ++i) {
+    total += s.p.mass[i] * s.p.acc[i];
+    scale += s.p.mass[i] * s.p.acc[i].norm();
+    dedt += s.p.mass[i] * (s.p.vel[i].dot(s.p.acc[i]) + s.p.dudt[i]);
+    escale += s.p.mass[i] * (std::abs(s.p.vel[i].dot(s.p.acc[i])) + std::abs(s.p.dudt[i]));
+  }
+  EXPECT_LT(total.norm() / scale, 1e-13);
+  EXPECT_LT(std::abs(dedt) / escale, 1e-13);
 }

@@ -16,10 +16,14 @@ namespace aprsph::verification {
 // Defaults are the catalogue's chosen remedies (see the remedy runs of apr_static_box/apr_sweep):
 // children d = 0.5 r_nn apart (on the half-spacing lattice in 1D; the plain 0.2 h makes 1D pairs
 // that drive u negative) and a merge buffer (without it children hovering at the boundary merge
-// straight back and, in 2D, produced a particle at 22x the density).
+// straight back and, in 2D, produced a particle at 22x the density). Smoothing lengths come from
+// the number density (number_density_h): h stays smooth across the mass jump, which cut the
+// static-box blip from 9.0 to 6.6% in 1D, 14 to 5.0% in 2D and 8.1 to 5.9% in 3D. With equal
+// masses it is the same scheme, so uniform runs of an APR problem use it too.
 inline void declare_apr_params(ParamSet& p, long levels = 0, double radius = 0.25, double centre_x = 0.5,
                                double buffer = 0.02) {
   using P = ParamSet;
+  p.set_default("number_density_h", true);
   p.declare("apr.levels", levels, "refinement levels in the zone (0: APR off)", P::in_range(0, 10));
   p.declare("apr.mode", std::string("refine"), "refine: the zone is finer; derefine: the zone is coarser",
             P::one_of({"refine", "derefine"}));
