@@ -107,7 +107,7 @@ APRSPH_PROBLEM(apr_static_box) {
        {asym}},
       {"energy_d1", "energy_drift", "d1_l1_refine", CheckKind::conservation_bound, 6e-5, 0.0, st,
        "splits conserve kinetic + thermal exactly (ledger 0); what is left is leapfrog error of the relaxing "
-       "children: measured 4.0e-5 (bound 1.5x); asymmetric split 2.9e-4",
+       "children: measured 3.2e-5 (bound 1.9x; 7.0e-5 with mass-based h); asymmetric split 2.9e-4",
        {asym}},
   };
   return p;

@@ -71,6 +71,10 @@ APRSPH_PROBLEM(apr_sweep) {
        "with mass-based h); bound 1.48x; an asymmetric split gives 1.7e-3 (the merge fix is now below this "
        "drift: 6.4e-4 without it; the ledger checks catch it)",
        {asym}},
+      {"energy_d1_l3_m2", "energy_drift", "d1_l3_m2", CheckKind::conservation_bound, 1.2e-3, 0.0, st,
+       "three levels at Mach 2 (children h/8 in 1D): measured 8.0e-4, bound 1.5x; it was 1.34 (unstable) "
+       "before new particles bounded the step by their own Courant time",
+       {asym}},
       {"v_noise_d1_m2", "v_noise", "d1_l1_m2", CheckKind::below, 0.026, 0.0, st,
        "peak rms speed / c_s left by a Mach-2 sweep: measured 2.04% (8.2% with mass-based h); bound 1.27x; "
        "an asymmetric split gives 4.15%",

@@ -92,9 +92,17 @@ double Simulation<D>::step(double dt_limit) {
 
 template <int D>
 double Simulation<D>::global_step(double dt_limit) {
-  for (auto& m : modules_) timed(m->name(), [&] { m->before_step(*this); });
   auto& p = particles;
-  const double dt = std::min(dt_next, dt_limit);
+  double dt = std::min(dt_next, dt_limit);
+  if (!modules_.empty()) {
+    ts_.resize(p.size());
+    if (apply_modules())  // new particles (APR children: h smaller by 2^(1/d) per level) bound the step
+      for (std::size_t i = 0; i < p.size(); ++i)
+        if (ts_.bin[i] < 0) {
+          ts_.bin[i] = 0;
+          dt = std::min(dt, ts_.dt_wanted[i]);
+        }
+  }
   const std::size_t n = p.size();
   const bool evolve_u = hydro.eos.evolves_u();
   timed("kick_drift", [&] {
@@ -209,7 +217,8 @@ void Simulation<D>::substep(double block) {
 }
 
 // Runs the modules on the synchronised particles. Returns true if particles were added, removed
-// or replaced (new ids): their step state is carried over by id, and new ones start a step now.
+// or replaced (new ids): their step state is carried over by id, and new ones start a step now,
+// marked bin -1, with their own first timestep estimate.
 template <int D>
 bool Simulation<D>::apply_modules() {
   if (modules_.empty()) return false;
@@ -222,8 +231,23 @@ bool Simulation<D>::apply_modules() {
     ts_.bin[i] = -1;  // marks "new": choose_bins puts it on the shortest bin in use
     ts_.rho_last[i] = particles.rho[i];
     ts_.h_last[i] = particles.h[i];
+    ts_.dt_wanted[i] = fresh_timestep(i);
   }
   return true;
+}
+
+// A new particle's step before its first force evaluation: the Courant and force criteria (Price et
+// al. 2018, eqs. 71-73) from its own h, sound speed and inherited acceleration, with v_sig = c_s.
+// Without it, children three levels down (h / 8 in 1D) took their parent's step and blew up.
+template <int D>
+double Simulation<D>::fresh_timestep(int i) const {
+  const auto& p = particles;
+  if (p.fixed[i]) return INFINITY;
+  const double c = hydro.eos.sound_speed(p.rho[i], p.u[i]);
+  double dt = c > 0.0 ? hydro.c_courant * p.h[i] / c : INFINITY;
+  const double a = p.acc[i].norm();
+  if (a > 0.0) dt = std::min(dt, hydro.c_force * std::sqrt(p.h[i] / a));
+  return dt;
 }
 
 // Bins for the particles starting a step now (Price et al. 2018 sec. 2.3.2): the criterion's dt

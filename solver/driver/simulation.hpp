@@ -118,6 +118,7 @@ class Simulation {
   void substep(double block);
   // Substep stages (individual timesteps).
   bool apply_modules();
+  double fresh_timestep(int i) const;
   void choose_bins(double block, bool fresh_particles);
   // Half a kick over each listed particle's own step: opens a step (starting) and closes one (active).
   void half_kick(const std::vector<int>& which);

@@ -47,3 +47,34 @@ TEST(Apr, RunsInsideSimulationSteps) {
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(b.momentum[k], a.momentum[k], 1e-12 * a.momentum_scale);
   for (std::size_t i = 0; i < sim.particles.size(); ++i) ASSERT_TRUE(std::isfinite(sim.particles.rho[i]));
 }
+
+// Children three levels down (h / 8 in 1D) must not take their parent's step: the first step after
+// the split is bounded by the children's own Courant time, with global and individual timesteps.
+TEST(Apr, NewChildrenBoundTheirFirstStep) {
+  for (bool individual : {false, true}) {
+    Simulation<1> sim;
+    sim.box.periodic = {true};
+    test_util::fill_lattice(sim.particles, sim.box, 64, 1.0, 1.0, 1.0);
+    sim.integrator.individual_timesteps = individual;
+    AprConfig<1> cfg;
+    AprRegion<1> r;
+    r.centre = Vec<1>(0.5);
+    r.inner_radius = 0.2;
+    r.shell_width = 0.1;
+    r.levels = 3;
+    cfg.regions.push_back(r);
+    cfg.split_nn_factor = 0.5;
+    cfg.split_h_factor = 1.0;
+    sim.add_module(std::make_unique<Apr<1>>(cfg));
+    sim.initialise();
+    const double dt_parent = sim.dt_next;
+    double h_min = INFINITY;
+    const double dt = sim.step();
+    for (double h : sim.particles.h) h_min = std::min(h_min, h);
+    double c = sim.hydro.eos.sound_speed(sim.particles.rho[0], sim.particles.u[0]);
+    // Global: the step itself; individual: the shortest substep of the block.
+    const double taken = individual ? dt / std::pow(2.0, sim.timers.counts["max_bin"]) : dt;
+    EXPECT_LE(taken, sim.hydro.c_courant * 2.0 * h_min / c) << "individual=" << individual;
+    EXPECT_LT(taken, 0.25 * dt_parent) << "individual=" << individual;
+  }
+}
