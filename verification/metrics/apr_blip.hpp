@@ -41,6 +41,32 @@ BlipStats boundary_blip(const ParticleSet<D>& p, const Box<D>& box, const Vec<D>
   return blip_stats(delta, dist, band, skip);
 }
 
+// Mean drho/rho just inside and just outside the boundaries (signed distance within band_h h_i of
+// the nearest boundary radius): the shell-averaged density dipole, the figure Phantom's APR is
+// quoted by (about -2.5% inside and +2 to +3% outside; Nealon & Price 2025), which per-particle
+// peaks hide.
+struct Dipole {
+  double inside = 0.0, outside = 0.0;
+};
+template <int D>
+Dipole boundary_dipole(const ParticleSet<D>& p, const Box<D>& box, const Vec<D>& c, const std::vector<double>& radii,
+                       const DensityRef<D>& ref, double t, double band_h = 2.0) {
+  double sum_in = 0.0, sum_out = 0.0;
+  long n_in = 0, n_out = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.fixed[i] || radii.empty()) continue;
+    const double r = box.separation(p.pos[i], c).norm();
+    double s = std::numeric_limits<double>::infinity();  // signed distance to the nearest boundary
+    for (double R : radii)
+      if (std::abs(r - R) < std::abs(s)) s = r - R;
+    if (std::abs(s) > band_h * p.h[i]) continue;
+    const double delta = p.rho[i] / ref(p.pos[i], t) - 1.0;
+    if (s < 0.0) sum_in += delta, ++n_in;
+    else sum_out += delta, ++n_out;
+  }
+  return {n_in ? sum_in / n_in : 0.0, n_out ? sum_out / n_out : 0.0};
+}
+
 // RMS speed of the non-fixed particles (per particle) over the sound speed.
 template <int D>
 double rms_speed(const ParticleSet<D>& p) {

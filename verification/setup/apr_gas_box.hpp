@@ -83,6 +83,11 @@ Measurement measure_gas_box(const ParamSet& ps, const Simulation<D>& sim) {
   r["blip_rms"] = std::max(now.blip_rms, probe ? probe->peak.blip_rms : 0.0);
   r["background_rms"] = std::max(now.background_rms, probe ? probe->peak.background_rms : 0.0);
   r["background_max"] = std::max(now.background_max, probe ? probe->peak.background_max : 0.0);
+  const Dipole dip = boundary_dipole<D>(p, sim.box, centre, radii, [rho0](const Vec<D>&, double) { return rho0; },
+                                        sim.time);
+  r["dipole_inside"] = dip.inside;
+  r["dipole_outside"] = dip.outside;
+  r["dipole_amplitude"] = std::max(std::abs(dip.inside), std::abs(dip.outside));
   r["blip_max_end"] = now.blip_max;
   r["blip_rms_end"] = now.blip_rms;
   r["background_rms_end"] = now.background_rms;
