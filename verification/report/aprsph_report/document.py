@@ -104,6 +104,22 @@ def run_blocks(run, figures):
     return blocks
 
 
+# Headline metrics of a remedy comparison, in column order; a column is shown when any run has it.
+REMEDY_METRICS = ("blip_max", "blip_rms", "background_rms", "dipole_inside", "dipole_outside", "v_noise",
+                  "reflection", "transmission", "energy_drift", "momentum_drift", "wall_seconds")
+
+
+def remedy_table(problem):
+    """One row per run of a `remedy_*` variant, so the reader sees why the default was chosen; None
+    when the problem has no such runs (below the full tier)."""
+    runs = [r for r in problem.runs if str(r.variant).startswith("remedy_")]
+    if not runs:
+        return None
+    cols = [k for k in REMEDY_METRICS if any(k in r.metrics for r in runs)]
+    rows = [(r.label, r.status) + tuple(fmt(r.metrics.get(k), 3) for k in cols) for r in runs]
+    return Table(("run", "status") + tuple(cols), rows)
+
+
 def problem_blocks(problem, figures):
     """The section of one problem: summary, figures, checks, convergence and runs."""
     blocks = [Heading(2, f"{problem.name} — {verdict(problem.passed)}"), Para(problem.summary or "")]
@@ -112,6 +128,9 @@ def problem_blocks(problem, figures):
     if problem.convergence:
         table = Table(CONVERGENCE_HEADERS, [convergence_row(c) for c in problem.convergence])
         blocks += [Heading(3, "Convergence"), table]
+    remedies = remedy_table(problem)
+    if remedies:
+        blocks += [Heading(3, "Remedies compared"), remedies]
     blocks.append(Heading(3, "Runs"))
     for run in problem.runs:
         blocks += run_blocks(run, figures.runs.get((problem.name, run.label), []))
