@@ -4,6 +4,7 @@
 #include <fftw3.h>
 
 #include <cmath>
+#include <complex>
 #include <vector>
 
 namespace aprsph::verification {
@@ -11,6 +12,8 @@ namespace aprsph::verification {
 struct FourierMode {
   double amplitude = 0.0;
   double phase = 0.0;  // radians, in (-pi, pi]
+  // c with A cos(k x - phase) = Re(c e^{i k x}), for adding and subtracting modes.
+  std::complex<double> coefficient() const { return std::polar(amplitude, -phase); }
 };
 
 inline FourierMode binned_mode(const std::vector<double>& x, const std::vector<double>& f, double lo, double length,

@@ -9,6 +9,7 @@
 #include "verification/metrics/convergence.hpp"
 #include "verification/metrics/fourier.hpp"
 #include "verification/metrics/norms.hpp"
+#include "verification/metrics/wave_split.hpp"
 #include "verification/runner/verify.hpp"
 
 using namespace aprsph::verification;
@@ -74,6 +75,32 @@ TEST(Fourier, RecoversAmplitudeAndPhaseOfBinnedCosine) {
   const double sinc = std::sin(M_PI * 2 / 64) / (M_PI * 2 / 64);
   EXPECT_NEAR(m.amplitude, 0.3 * sinc, 1e-4);
   EXPECT_NEAR(m.phase, 0.8, 1e-3);
+}
+
+TEST(WaveSplit, SeparatesInjectedLeftGoingWave) {
+  // A right-going wave of amplitude 1e-4 plus a left-going one of 3e-6 (mode 1) and a left-going
+  // mode-3 wave that must not leak into mode 1, sampled at uneven particle positions. For
+  // R = a cos(kx - p) and L = b cos(kx - q): drho = R + L, dv/c = R - L.
+  std::vector<double> x, drho, dv;
+  const double k = 2 * M_PI, a = 1e-4, b = 3e-6;
+  for (int i = 0; i < 2000; ++i) {
+    const double xi = (i + 0.5 + 0.3 * std::sin(7.0 * i)) / 2000;
+    const double r = a * std::cos(k * xi - 0.4);
+    const double l = b * std::cos(k * xi + 1.1) + 2e-5 * std::cos(3 * k * xi);
+    x.push_back(xi);
+    drho.push_back(r + l);
+    dv.push_back(r - l);
+  }
+  const int nbins = 50;
+  const double sinc = std::sin(M_PI / nbins) / (M_PI / nbins);  // bin averaging of mode 1
+  const WaveSplit w = split_waves(x, drho, dv, 0.0, 1.0, nbins, 1);
+  EXPECT_NEAR(w.right.amplitude, a * sinc, 1e-3 * a);
+  EXPECT_NEAR(w.right.phase, 0.4, 1e-2);
+  EXPECT_NEAR(w.left.amplitude, b * sinc, 2e-2 * b);
+  EXPECT_NEAR(w.left.phase, -1.1, 2e-2);
+  // A pure right-going wave has no left part beyond binning round-off.
+  for (std::size_t i = 0; i < x.size(); ++i) drho[i] = dv[i] = a * std::cos(k * x[i] - 0.4);
+  EXPECT_LT(split_waves(x, drho, dv, 0.0, 1.0, nbins, 1).left.amplitude, 1e-15);
 }
 
 TEST(Checks, KindsAndNaN) {
