@@ -96,11 +96,4 @@ class BlipProbe : public StepModule<D> {
   std::function<Vec<D>(const Vec<D>&, double)> v_ref_;
 };
 
-template <int D>
-const BlipProbe<D>* find_probe(const Simulation<D>& sim) {
-  for (const auto& m : sim.modules())
-    if (auto* a = dynamic_cast<const BlipProbe<D>*>(m.get())) return a;
-  return nullptr;
-}
-
 }  // namespace aprsph::verification

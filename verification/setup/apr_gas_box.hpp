@@ -8,6 +8,7 @@
 
 #include "verification/metrics/apr_blip.hpp"
 #include "verification/setup/apr_params.hpp"
+#include "verification/setup/find_module.hpp"
 #include "verification/setup/lattice.hpp"
 
 namespace aprsph::verification {
@@ -78,7 +79,7 @@ Measurement measure_gas_box(const ParamSet& ps, const Simulation<D>& sim) {
                                          sim.time);
   Measurement m;
   auto& r = m.metrics;
-  const BlipProbe<D>* probe = find_probe(sim);
+  const BlipProbe<D>* probe = find_module<BlipProbe>(sim);
   r["blip_max"] = std::max(now.blip_max, probe ? probe->peak.blip_max : 0.0);
   r["blip_rms"] = std::max(now.blip_rms, probe ? probe->peak.blip_rms : 0.0);
   r["background_rms"] = std::max(now.background_rms, probe ? probe->peak.background_rms : 0.0);
@@ -99,7 +100,7 @@ Measurement measure_gas_box(const ParamSet& ps, const Simulation<D>& sim) {
   double n0 = 1.0;
   for (int k = 0; k < D; ++k) n0 *= ps.integer("nx");
   r["count_balance"] = std::abs(p.size() - n_exp) / std::max(1.0, std::abs(n_exp - n0));
-  if (const Apr<D>* apr = find_apr(sim)) {
+  if (const Apr<D>* apr = find_module<Apr>(sim)) {
     const AprLedger& t = apr->ledger().totals();
     double e = 0.0;
     for (std::size_t i = 0; i < p.size(); ++i) e += p.mass[i] * (0.5 * p.vel[i].squaredNorm() + p.u[i]);

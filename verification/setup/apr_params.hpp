@@ -78,13 +78,6 @@ void add_apr_module(const ParamSet& p, Simulation<D>& sim) {
   sim.add_module(std::make_unique<Apr<D>>(apr_config_from<D>(p, sim.box)));
 }
 
-template <int D>
-const Apr<D>* find_apr(const Simulation<D>& sim) {
-  for (const auto& m : sim.modules())
-    if (auto* a = dynamic_cast<const Apr<D>*>(m.get())) return a;
-  return nullptr;
-}
-
 // Zone centre at time t and the boundary radii, outermost first.
 template <int D>
 Vec<D> apr_centre_at(const ParamSet& p, const Box<D>& box, double t) {
