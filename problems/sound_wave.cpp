@@ -5,14 +5,31 @@
 // of the lattice density (removed by measuring dRho against the mean particle density), phase
 // error from the discrete dispersion, and damping by artificial viscosity/conductivity when the
 // switch is absent (Price 2012, J. Comp. Phys. 231, 759, sec. 6; Dehnen & Aly 2012).
+// APR variants send the same wave through a fixed refinement zone (one or three levels, refine or
+// derefine): the continuum has no interface there, so any left-going wave is reflection made by
+// the resolution jump (measured from the Riemann invariants, metrics/wave_split.hpp), the
+// right-going amplitude after the crossing is the transmission, and the deviation from the
+// analytic wave in a +-2h band about the boundaries is the blip (Nealon & Price 2025, sec. 5).
+// The zone's own split noise (a percent of rho, several hundred times this wave) would swamp
+// the invariants, so a twin of the run, the same zone in gas at rest stepped in lockstep
+// (setup/rest_twin.hpp), is subtracted from them; the raw values are kept as *_raw.
+#include <algorithm>
 #include <cmath>
+#include <complex>
+#include <map>
+#include <memory>
 
 #include "reference/analytic/sound_wave.hpp"
 #include "reference/analytic/sph_dispersion.hpp"
+#include "verification/metrics/apr_blip.hpp"
 #include "verification/metrics/fourier.hpp"
 #include "verification/metrics/norms.hpp"
+#include "verification/metrics/wave_split.hpp"
 #include "verification/problem.hpp"
+#include "verification/setup/apr_params.hpp"
+#include "verification/setup/find_module.hpp"
 #include "verification/setup/lattice.hpp"
+#include "verification/setup/rest_twin.hpp"
 
 namespace {
 
@@ -32,6 +49,7 @@ void declare(ParamSet& p) {
   p.set_default("h_tolerance", 1e-10);
   p.set_default("t_end", 1.0);  // one period for the default sound speed
   p.set_default("n_snapshots", 0L);
+  declare_apr_params(p, 0, 0.25, 0.5);  // off by default; the zone spans the middle half
 }
 
 reference::SoundWave wave_of(const ParamSet& ps) {
@@ -57,17 +75,13 @@ std::vector<double> measure_times(const ParamSet& ps) {
   return t;
 }
 
+// The wave on a cubic lattice (lattice at rest for amp = 0).
 template <int D>
-void setup(const ParamSet& ps, Simulation<D>& sim, bool fresh) {
+void fill_wave(const ParamSet& ps, Simulation<D>& sim, double amp) {
   const long nx = ps.integer("nx"), nt = ps.integer("n_transverse");
   const double dx = 1.0 / nx;
-  sim.box.lo = Vec<D>::Zero();
-  sim.box.hi = Vec<D>::Constant(nt * dx);
-  sim.box.hi[0] = 1.0;
-  sim.box.periodic.fill(true);
-  if (!fresh) return;
   const auto wave = wave_of(ps);
-  const double rho0 = ps.real("rho0"), amp = ps.real("amplitude");
+  const double rho0 = ps.real("rho0");
   const double c = wave.sound_speed(), gamma = ps.real("gamma");
   const double p0 = ps.text("eos") == "isothermal" ? rho0 * c * c : rho0 * c * c / gamma;
   const double u0 = p0 / ((gamma - 1.0) * rho0);
@@ -93,44 +107,154 @@ void setup(const ParamSet& ps, Simulation<D>& sim, bool fresh) {
 }
 
 template <int D>
+void setup(const ParamSet& ps, Simulation<D>& sim, bool fresh) {
+  const long nx = ps.integer("nx"), nt = ps.integer("n_transverse");
+  const double dx = 1.0 / nx;
+  sim.box.lo = Vec<D>::Zero();
+  sim.box.hi = Vec<D>::Constant(nt * dx);
+  sim.box.hi[0] = 1.0;
+  sim.box.periodic.fill(true);
+  if (fresh) fill_wave(ps, sim, ps.real("amplitude"));
+  if (!apr_on(ps)) return;
+  // The probe (before the Apr module, so it sees densities of the current positions) keeps the
+  // peak blip over every step against the analytic wave about rho0.
+  const Box<D> box = sim.box;
+  const auto wave = wave_of(ps);
+  const double rho0 = ps.real("rho0");
+  sim.add_module(std::make_unique<BlipProbe<D>>(
+      [ps, box](double t) { return apr_centre_at<D>(ps, box, t); }, apr_radii(ps),
+      [wave, rho0](const Vec<D>& x, double t) { return rho0 + wave.density_perturbation({x[0], 0.0, 0.0}, t); }));
+  add_apr_module(ps, sim);
+  // The same zone in gas at rest, for subtracting APR's own noise from the invariants. The twin
+  // is not in the snapshot: on a restart it starts again from t = 0 and catches up in its own
+  // steps, so a restarted APR run is not bit-identical to an uninterrupted one.
+  auto twin = make_twin(sim);
+  fill_wave(ps, *twin, 0.0);
+  add_apr_module(ps, *twin);
+  twin->initialise();
+  sim.add_module(std::make_unique<RestTwin<D>>(std::move(twin)));
+}
+
+// Phase speed of the lattice's wave over c (semi-discrete grad-h SPH dispersion relation).
+double dispersion_ratio(const ParamSet& ps, int dim) {
+  reference::SphDispersionParams dp;
+  dp.kernel = ps.text("kernel");
+  dp.dim = dim;
+  dp.h_fact = ps.real("h_fact");
+  dp.gamma = ps.text("eos") == "isothermal" ? 1.0 : ps.real("gamma");
+  return reference::sph_phase_speed_ratio(dp, static_cast<double>(ps.integer("nx")));
+}
+
+// Relative density about the volume-weighted mean SPH density and dv/c per particle, split into
+// the right- and left-going invariants (fundamental mode, binned on the coarse spacing).
+template <int D>
+WaveSplit invariants(const ParamSet& ps, const Simulation<D>& sim, std::vector<double>* x_out = nullptr,
+                     std::vector<double>* drho_out = nullptr, double* rho_bar_out = nullptr) {
+  const auto& p = sim.particles;
+  const std::size_t n = p.size();
+  // Background: the mean SPH density of the lattice (the kernel bias is ~1e-3 and would swamp a
+  // 1e-4 wave; the mean of a sinusoid over whole wavelengths is zero). Volume-weighted, sum m /
+  // sum (m / rho), so that a refined zone (more, lighter particles) does not weigh more.
+  double mass = 0.0, volume = 0.0;
+  for (std::size_t i = 0; i < n; ++i) mass += p.mass[i], volume += p.mass[i] / p.rho[i];
+  const double rho_bar = mass / volume;
+  // The lattice's own acoustic eigenvector has dv = c_sph drho / rho0 (c_sph: the phase speed of
+  // the semi-discrete dispersion relation); with the continuum c a uniform run would show a
+  // spurious left-going part of (c_sph / c - 1) / 2, 1e-3 at 64 per wavelength.
+  const double c = wave_of(ps).sound_speed() * dispersion_ratio(ps, D);
+  std::vector<double> x(n), drho(n), dv(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = p.pos[i][0];
+    drho[i] = p.rho[i] / rho_bar - 1.0;
+    dv[i] = p.vel[i][0] / c;
+  }
+  // Bins of the coarsest spacing: a derefined zone would leave finer bins empty (counted as 0).
+  long nbins = ps.integer("nx");
+  if (apr_on(ps) && ps.text("apr.mode") == "derefine") nbins >>= ps.integer("apr.levels");
+  const WaveSplit w = split_waves(x, drho, dv, 0.0, 1.0, static_cast<int>(std::max(4L, nbins)), 1);
+  if (x_out) *x_out = std::move(x);
+  if (drho_out) *drho_out = std::move(drho);
+  if (rho_bar_out) *rho_bar_out = rho_bar;
+  return w;
+}
+
+template <int D>
 Measurement measure(const ParamSet& ps, const Simulation<D>& sim, int k) {
   const auto wave = wave_of(ps);
   const auto& p = sim.particles;
   const std::size_t n = p.size();
   const double amp = ps.real("amplitude");
-  // Background: the mean SPH density of the lattice (the kernel bias is ~1e-3 and would swamp a
-  // 1e-4 wave; the mean of a sinusoid over whole wavelengths is zero).
+  const std::string suffix = (k == 0 && measure_times(ps).size() > 1) ? "_p1" : "";
+  std::vector<double> x, drho;
   double rho_bar = 0.0;
-  for (std::size_t i = 0; i < n; ++i) rho_bar += p.rho[i];
-  rho_bar /= n;
-  std::vector<double> x(n), drho(n), drho_ref(n), ref_density(n);
+  const WaveSplit w = invariants(ps, sim, &x, &drho, &rho_bar);
+  std::vector<double> drho_ref(n), ref_density(n);
   for (std::size_t i = 0; i < n; ++i) {
-    x[i] = p.pos[i][0];
-    drho[i] = p.rho[i] / rho_bar - 1.0;
     drho_ref[i] = wave.density_perturbation({x[i], 0.0, 0.0}, sim.time) / ps.real("rho0");
     ref_density[i] = rho_bar * (1.0 + drho_ref[i]);
   }
   const Norms e = error_norms(drho, drho_ref);
-  const FourierMode mode = binned_mode(x, drho, 0.0, 1.0, static_cast<int>(ps.integer("nx")), 1);
+  FourierMode mode = binned_mode(x, drho, 0.0, 1.0, static_cast<int>(ps.integer("nx")), 1);
+  // With APR the twin's (the zone in gas at rest) response is subtracted: as complex amplitudes
+  // for the modes, and per particle (matched by id: the same lattice splits into the same ids).
+  const RestTwin<D>* twin = find_module<RestTwin>(sim);
+  WaveSplit rest;
+  Measurement m;
+  if (twin) {
+    std::vector<double> x_r, drho_r;
+    const Simulation<D>& ts = twin->at(sim.time);
+    rest = invariants(ps, ts, &x_r, &drho_r);
+    m.metrics["amplitude_ratio_raw" + suffix] = mode.amplitude / amp;
+    const std::complex<double> net = w.right.coefficient() + w.left.coefficient() - rest.right.coefficient() -
+                                     rest.left.coefficient();
+    mode.amplitude = std::abs(net);
+    mode.phase = -std::arg(net);
+    std::map<ParticleId, double> by_id;
+    for (std::size_t i = 0; i < ts.particles.size(); ++i) by_id[ts.particles.id[i]] = drho_r[i];
+    std::vector<double> d_net(n);
+    std::vector<char> matched(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto it = by_id.find(p.id[i]);
+      if (it != by_id.end()) d_net[i] = drho[i] - it->second, matched[i] = 1;
+    }
+    m.metrics["rho_l1_net_over_amp" + suffix] = error_norms(d_net, drho_ref, matched).l1 / amp;
+    m.metrics["unmatched_particles" + suffix] = static_cast<double>(n - std::count(matched.begin(), matched.end(), 1));
+  }
   const double omega_t = kTwoPi * wave.sound_speed() * sim.time;
-  reference::SphDispersionParams dp;
-  dp.kernel = ps.text("kernel");
-  dp.dim = D;
-  dp.h_fact = ps.real("h_fact");
-  dp.gamma = ps.text("eos") == "isothermal" ? 1.0 : ps.real("gamma");
-  const double ratio = reference::sph_phase_speed_ratio(dp, static_cast<double>(ps.integer("nx")));
+  const double ratio = dispersion_ratio(ps, D);
   // Phase speed from the travelled phase: phase = omega_meas t (mod 2 pi); the error is small, so
   // the measured phase is taken on the branch nearest the continuum one.
   const double dphi = std::remainder(mode.phase - omega_t, kTwoPi);
   const double c_ratio = omega_t > 0 ? 1.0 + dphi / omega_t : 1.0;
-  const std::string suffix = (k == 0 && measure_times(ps).size() > 1) ? "_p1" : "";
-  Measurement m;
   m.metrics["rho_l1_over_amp" + suffix] = e.l1 / amp;
   m.metrics["rho_linf_over_amp" + suffix] = e.linf / amp;
   m.metrics["amplitude_ratio" + suffix] = mode.amplitude / amp;
   m.metrics["phase_error" + suffix] = std::abs(c_ratio - 1.0);
   m.metrics["phase_error_discrete" + suffix] = std::abs(c_ratio / ratio - 1.0);
   m.metrics["dispersion_ratio"] = ratio;
+  // Reflection and transmission: the fundamental of the left- and right-going invariants over the
+  // amplitude sent (in a uniform run L is round-off and dispersion). With APR the twin's (the zone
+  // in gas at rest) invariants are subtracted as complex amplitudes; the raw ones are kept too.
+  m.metrics["reflection" + suffix] = w.left.amplitude / amp;
+  m.metrics["transmission" + suffix] = w.right.amplitude / amp;
+  if (twin) {
+    m.metrics["reflection_raw" + suffix] = w.left.amplitude / amp;
+    m.metrics["transmission_raw" + suffix] = w.right.amplitude / amp;
+    m.metrics["reflection" + suffix] = std::abs(w.left.coefficient() - rest.left.coefficient()) / amp;
+    m.metrics["transmission" + suffix] = std::abs(w.right.coefficient() - rest.right.coefficient()) / amp;
+    m.metrics["noise_mode_over_amp" + suffix] = std::max(rest.left.amplitude, rest.right.amplitude) / amp;
+  }
+  if (apr_on(ps)) {
+    const auto ref = [&](const Vec<D>& xi, double t) {
+      return rho_bar * (1.0 + wave.density_perturbation({xi[0], 0.0, 0.0}, t) / ps.real("rho0"));
+    };
+    const BlipStats b = boundary_blip<D>(p, sim.box, apr_centre_at<D>(ps, sim.box, sim.time), apr_radii(ps), ref,
+                                         sim.time);
+    const BlipProbe<D>* probe = find_module<BlipProbe>(sim);
+    m.metrics["blip_max" + suffix] = std::max(b.blip_max, probe ? probe->peak.blip_max : 0.0);
+    m.metrics["blip_max_now" + suffix] = b.blip_max;
+    m.metrics["background_max" + suffix] = b.background_max;
+  }
   m.datasets["ReferenceDensity"] = ref_density;
   m.rechecks.push_back({"rho_l1_over_amp" + suffix, "mean_abs_diff", "Density", "ReferenceDensity", rho_bar * amp, true});
   return m;
@@ -142,14 +266,31 @@ RunSpec run(long dim, long nx, double periods = 1.0) {
           {"dim=" + std::to_string(dim), "nx=" + std::to_string(nx), "t_end=" + std::to_string(periods)}};
 }
 
+// The wave through a fixed zone at x = 0.5 (radius 0.25: entered at x = 0.25, left at 0.75).
+RunSpec apr_run(long dim, long nx, long levels, const std::string& mode, double periods = 1.0) {
+  RunSpec r = run(dim, nx, periods);
+  const std::string tag = "_apr_l" + std::to_string(levels) + (mode == "derefine" ? "_deref" : "");
+  r.label += tag;
+  r.variant = "apr" + tag.substr(4) + "_" + std::to_string(dim) + "d" + (periods > 1 ? "_p5" : "");
+  r.overrides.push_back("apr.levels=" + std::to_string(levels));
+  r.overrides.push_back("apr.mode=" + mode);
+  return r;
+}
+
 std::vector<RunSpec> runs(Tier t) {
   switch (t) {
-    case Tier::smoke: return {run(1, 16), run(1, 32), run(1, 64), run(1, 128), run(3, 32)};
+    case Tier::smoke:
+      return {run(1, 16), run(1, 32), run(1, 64), run(1, 128), run(3, 32), apr_run(1, 64, 1, "refine")};
     case Tier::standard:
-      return {run(1, 16), run(1, 32), run(1, 64), run(1, 128), run(1, 256), run(1, 64, 5.0), run(3, 32), run(3, 64)};
+      return {run(1, 16),   run(1, 32), run(1, 64), run(1, 128), run(1, 256), run(1, 64, 5.0), run(3, 32), run(3, 64),
+              apr_run(1, 64, 1, "refine"), apr_run(1, 64, 1, "refine", 5.0), apr_run(1, 32, 3, "refine", 5.0),
+              apr_run(1, 128, 1, "derefine", 5.0), apr_run(2, 32, 1, "refine"), apr_run(3, 16, 1, "refine")};
     case Tier::full:
       return {run(1, 16),  run(1, 32),  run(1, 64),  run(1, 128), run(1, 256), run(1, 64, 5.0),
-              run(1, 128, 5.0), run(2, 64), run(3, 32), run(3, 64), run(3, 128)};
+              run(1, 128, 5.0), run(2, 64), run(3, 32), run(3, 64), run(3, 128),
+              apr_run(1, 64, 1, "refine"), apr_run(1, 64, 1, "refine", 5.0), apr_run(1, 128, 1, "refine", 5.0),
+              apr_run(1, 32, 3, "refine", 5.0), apr_run(1, 128, 1, "derefine", 5.0), apr_run(2, 64, 1, "refine", 5.0),
+              apr_run(3, 32, 1, "refine"), apr_run(3, 32, 1, "derefine")};
   }
   return {};
 }
@@ -163,7 +304,8 @@ APRSPH_PROBLEM(sound_wave) {
   p.declare = declare;
   p.measure_times = measure_times;
   p.bind([](const ParamSet& ps, auto& sim, bool fresh) { setup(ps, sim, fresh); },
-         [](const ParamSet& ps, const auto& sim, int k) { return measure(ps, sim, k); });
+         [](const ParamSet& ps, const auto& sim, int k) { return measure(ps, sim, k); },
+         [](const ParamSet& ps, const auto& sim) { return apr_zone_info(ps, sim); });
   p.runs = runs;
   p.convergence = {{"order_rho_l1_1d", "rho_l1_over_amp", "uniform_1d"}};
   const std::vector<Tier> st{Tier::smoke, Tier::standard, Tier::full};
@@ -195,6 +337,31 @@ APRSPH_PROBLEM(sound_wave) {
       {"phase_vs_dispersion_3d_n32", "phase_error_discrete", "d3_n32", CheckKind::below, 2e-3, 0.0, st,
        "3D phase speed against the 3D lattice dispersion relation: measured 6.5e-4, bound 3x",
        {"kernel_norm", "break_symmetry"}},
+      // APR: the wave through one refined level, x in [0.25, 0.75], one period (two crossings).
+      {"reflection_uniform_1d_n64", "reflection", "d1_n64", CheckKind::below, 1e-3, 0.0, st,
+       "validates the metric: a uniform lattice has no interface to reflect at, so L (with the lattice's own "
+       "phase speed in the invariants) is damping and nonlinear residue: measured 2.5e-4 (3.0e-4 after five "
+       "periods; 1.2e-3 with the continuum c); bound 4x; a 5% kernel-gradient error gives 6.1e-3",
+       {"kernel_norm", "break_symmetry"}},
+      {"reflection_apr_1d_l1", "reflection", "d1_n64_apr_l1", CheckKind::below, 1e-3, 0.0, st,
+       "left-going fundamental after one period over the amplitude sent, APR noise subtracted (twin at rest): "
+       "measured 4.95e-4, twice the uniform floor 2.5e-4 (five periods 2.8e-3, three levels 4.8e-3); bound 2x; "
+       "an asymmetric split gives 6.0e-3, constant alpha 3.1e-3",
+       {"apr_asymmetric_split", "kernel_norm", "no_viscosity_switch"}},
+      {"transmission_apr_1d_l1", "transmission", "d1_n64_apr_l1", CheckKind::above, 0.985, 0.0, st,
+       "right-going fundamental after two crossings: measured 0.9946 (uniform lattice 0.9976: the zone's "
+       "noise raises the viscosity switch); bound 1% below; constant alpha = 1 gives 0.937",
+       {"no_viscosity_switch"}},
+      {"blip_max_apr_1d_l1", "blip_max", "d1_n64_apr_l1", CheckKind::below, 0.12, 0.0, st,
+       "peak |drho/rho - analytic| within 2h of the boundaries over every step: measured 9.05%, the static "
+       "dipole of apr_static_box (9.05%) unchanged by the 1e-4 wave, i.e. 900x the wave; bound 1.33x as there; "
+       "an asymmetric split gives 21.1%",
+       {"apr_asymmetric_split"}},
+      {"momentum_apr_1d_l1", "momentum_drift", "d1_n64_apr_l1", CheckKind::conservation_bound, 1e-14, 0.0, st,
+       "splits keep each parent's momentum and the pair forces stay antisymmetric across levels: measured "
+       "2.3e-17 of sum m(|v|+c); bound 1000x accumulation as for the uniform run; an asymmetric force makes "
+       "this run fail outright (negative u at t = 0.45)",
+       {"break_symmetry"}},
   };
   return p;
 }

@@ -1,0 +1,56 @@
+// A twin of a run: the same scene without its signal (e.g. the APR zone in gas at rest instead of
+// gas carrying a wave), stepped alongside the run so that a measurement can subtract what the
+// scene does by itself (the noise APR radiates from its splits, percent level, against a 1e-4
+// wave) from what it does with the signal. For small perturbations the two responses superpose
+// (linearised equations), so run minus twin is the signal's own response, to first order.
+#pragma once
+#include <algorithm>
+#include <memory>
+
+#include "solver/driver/simulation.hpp"
+
+namespace aprsph::verification {
+
+// An empty twin with the run's solver settings (hydro, defects, dt_max, integrator, box); the
+// caller adds particles and modules, then calls initialise().
+template <int D>
+std::unique_ptr<Simulation<D>> make_twin(const Simulation<D>& sim) {
+  auto t = std::make_unique<Simulation<D>>();
+  t->hydro = sim.hydro;
+  t->defects = sim.defects;
+  t->dt_max = sim.dt_max;
+  t->integrator = sim.integrator;
+  t->box = sim.box;
+  return t;
+}
+
+template <int D>
+class RestTwin : public StepModule<D> {
+ public:
+  explicit RestTwin(std::unique_ptr<Simulation<D>> twin) : twin_(std::move(twin)) {}
+  const char* name() const override { return "rest_twin"; }
+  // Lockstep: the twin first takes the run's last step, then the run's next step is capped at the
+  // twin's timestep, so the next gap fits in one twin step too. Both then take the same steps (the
+  // noise's time-stepping error, ~1% of it, would otherwise not cancel: it exceeds a 1e-4 wave).
+  // Added after the Apr module, so the cap is the last word on the run's dt.
+  void before_step(Simulation<D>& sim) override {
+    at(sim.time);
+    sim.dt_next = std::min(sim.dt_next, twin_->dt_next);
+  }
+  // The twin advanced to time t (its own timesteps, cut at t as the run loop cuts at its stops).
+  // Const because measurements see the run as const: the twin is the run's companion state, owned
+  // through a pointer, and only ever moves forward in time.
+  const Simulation<D>& at(double t) const {
+    const double eps = 1e-12 * std::max(1.0, std::abs(t));
+    while (t - twin_->time > eps) {
+      twin_->step(t - twin_->time);
+      if (std::abs(t - twin_->time) <= eps) twin_->time = t;
+    }
+    return *twin_;
+  }
+
+ private:
+  std::unique_ptr<Simulation<D>> twin_;
+};
+
+}  // namespace aprsph::verification
