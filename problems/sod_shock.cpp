@@ -4,11 +4,17 @@
 // and to ring behind the shock when viscosity is too weak. Setup as Phantom's shock tube: equal
 // particle masses, close-packed lattices with spacings in the ratio (rho_l/rho_r)^(1/d), fixed
 // wall particles at both x ends, periodic in y and z (Price et al. 2018, PASA 35, e031, sec. 5.1).
+// The APR comparison puts a fixed refinement zone (one level, centre x = 0.1, radius 0.15) where
+// the shock starts, the rarefaction tail settles and the contact ends up, and runs it beside
+// uniform tubes at the coarse and at the fine spacing (2x finer, 2^d more particles): the errors
+// over the tube and inside the zone against the cost tell whether APR buys the fine accuracy
+// where it is wanted for less (the target: in-zone error within 10% of the fine run).
 #include <cmath>
 
 #include "reference/analytic/riemann.hpp"
 #include "verification/metrics/norms.hpp"
 #include "verification/problem.hpp"
+#include "verification/setup/apr_params.hpp"
 #include "verification/setup/lattice.hpp"
 
 namespace {
@@ -36,6 +42,8 @@ void declare(ParamSet& p) {
   p.set_default("gamma", 1.4);
   p.set_default("t_end", 0.2);
   p.set_default("n_snapshots", 0L);
+  // Off by default; the zone geometry also defines the in-zone errors of the uniform runs.
+  declare_apr_params(p, 0, 0.15, 0.1);
 }
 
 // Rows across y and z on the left: Phantom's 128 x 24 x 24 aspect, a multiple of 4 (so the
@@ -66,6 +74,7 @@ void setup(const ParamSet& ps, Simulation<D>& sim, bool fresh) {
     sim.box.hi[k] = nt * sp_l[k];
     sim.box.periodic[k] = true;
   }
+  add_apr_module(ps, sim);
   if (!fresh) return;
   // Left: regular lattice. Right: as many rows as fit the periodic width at about `ratio` times
   // the spacing (even, for the alternating rows), then the x spacing that gives rho_r exactly
@@ -108,7 +117,13 @@ Measurement measure(const ParamSet& ps, const Simulation<D>& sim, int) {
   const auto& p = sim.particles;
   const std::size_t n = p.size();
   std::vector<double> rho(n), rho_ref(n), vx(n), vx_ref(n), pr(n), pr_ref(n), u(n), u_ref(n), mass(n);
-  std::vector<char> mask(n);
+  std::vector<char> mask(n), zone(n);
+  const Vec<D> centre = apr_centre_at<D>(ps, sim.box, sim.time);
+  const double radius = ps.real("apr.radius");
+  // Pressure blip at the contact: largest |p / p* - 1| within 2 h of it (Price 2008: without
+  // conductivity SPH keeps a pressure spike where the density jumps).
+  const double x_contact = s.x0 + exact.v_star() * sim.time;
+  double p_blip = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     const auto ex = exact.sample(p.pos[i][0], sim.time);
     rho[i] = p.rho[i];
@@ -121,6 +136,9 @@ Measurement measure(const ParamSet& ps, const Simulation<D>& sim, int) {
     u_ref[i] = ex.u;
     mass[i] = p.mass[i];
     mask[i] = !p.fixed[i];
+    zone[i] = mask[i] && sim.box.separation(p.pos[i], centre).norm() < radius;
+    if (mask[i] && std::abs(p.pos[i][0] - x_contact) <= 2.0 * p.h[i])
+      p_blip = std::max(p_blip, std::abs(pr[i] / exact.p_star() - 1.0));
   }
   Measurement m;
   m.metrics["rho_l1"] = error_norms(rho, rho_ref, mask).l1;
@@ -129,6 +147,15 @@ Measurement measure(const ParamSet& ps, const Simulation<D>& sim, int) {
   m.metrics["v_l1"] = error_norms(vx, vx_ref, mask).l1;
   m.metrics["p_l1"] = error_norms(pr, pr_ref, mask).l1;
   m.metrics["u_l1"] = error_norms(u, u_ref, mask).l1;
+  m.metrics["rho_l1_zone"] = error_norms(rho, rho_ref, zone).l1;
+  m.metrics["v_l1_zone"] = error_norms(vx, vx_ref, zone).l1;
+  m.metrics["p_l1_zone"] = error_norms(pr, pr_ref, zone).l1;
+  m.metrics["u_l1_zone"] = error_norms(u, u_ref, zone).l1;
+  // Outside the zone: where APR must not do worse than the coarse tube it is built on.
+  for (std::size_t i = 0; i < n; ++i) zone[i] = mask[i] && !zone[i];
+  m.metrics["rho_l1_outside"] = error_norms(rho, rho_ref, zone).l1;
+  m.metrics["v_l1_outside"] = error_norms(vx, vx_ref, zone).l1;
+  m.metrics["p_blip_contact"] = p_blip;
   m.datasets["ReferenceDensity"] = rho_ref;
   m.datasets["ReferenceVelocityX"] = vx_ref;
   m.rechecks.push_back({"rho_l1", "mean_abs_diff", "Density", "ReferenceDensity", 1.0, true});
@@ -151,7 +178,20 @@ RunSpec phantom(const std::string& kernel, double h_fact) {
   return r;
 }
 
-std::vector<RunSpec> runs(Tier t) {
+// The APR comparison at coarse spacing nx: uniform coarse (nx), uniform fine (2 nx) and APR
+// (nx, one level in the zone), variants named so that the report's error-against-run-time plots
+// show the three side by side.
+std::vector<RunSpec> apr_comparison(long dim, long nx) {
+  const std::string d = "d" + std::to_string(dim) + "_";
+  RunSpec coarse = run(d + "coarse_n" + std::to_string(nx), dim, nx);
+  RunSpec fine = run(d + "fine_n" + std::to_string(2 * nx), dim, 2 * nx);
+  RunSpec apr = run(d + "apr_n" + std::to_string(nx), dim, nx);
+  coarse.variant = "uniform_coarse", fine.variant = "uniform_fine", apr.variant = "apr";
+  apr.overrides.push_back("apr.levels=1");
+  return {coarse, fine, apr};
+}
+
+std::vector<RunSpec> uniform_runs(Tier t) {
   switch (t) {
     case Tier::smoke: return {run("d1_n256", 1, 256), run("d1_n512", 1, 512), run("d3_n32", 3, 32)};
     case Tier::standard:
@@ -165,6 +205,15 @@ std::vector<RunSpec> runs(Tier t) {
   return {};
 }
 
+std::vector<RunSpec> runs(Tier t) {
+  std::vector<RunSpec> v = uniform_runs(t);
+  auto add = [&v](const std::vector<RunSpec>& more) { v.insert(v.end(), more.begin(), more.end()); };
+  add(apr_comparison(1, 256));
+  if (t != Tier::smoke) add(apr_comparison(3, 32));
+  if (t == Tier::full) add(apr_comparison(1, 512));
+  return v;
+}
+
 }  // namespace
 
 APRSPH_PROBLEM(sod_shock) {
@@ -173,7 +222,8 @@ APRSPH_PROBLEM(sod_shock) {
   p.summary = "Sod shock tube against the exact Riemann solution (1D/2D/3D, fixed walls)";
   p.declare = declare;
   p.bind([](const ParamSet& ps, auto& sim, bool fresh) { setup(ps, sim, fresh); },
-         [](const ParamSet& ps, const auto& sim, int k) { return measure(ps, sim, k); });
+         [](const ParamSet& ps, const auto& sim, int k) { return measure(ps, sim, k); },
+         [](const ParamSet& ps, const auto& sim) { return apr_zone_info(ps, sim); });
   p.runs = runs;
   p.convergence = {{"order_rho_l1_1d", "rho_l1", "uniform_1d"}};
   const std::vector<Tier> st{Tier::smoke, Tier::standard, Tier::full};
@@ -197,6 +247,30 @@ APRSPH_PROBLEM(sod_shock) {
        "total energy is conserved up to the leapfrog's time-stepping error (walls are fixed and do no work): "
        "measured 2.5e-5 at 512 and 4.3e-5 at 256 (falls with dt); an asymmetric force gives 8.8e-2",
        {"break_symmetry"}},
+      // APR against uniform coarse (256) and fine (512) tubes; zone x in [-0.05, 0.25].
+      {"rho_l1_zone_apr_1d", "rho_l1_zone", "d1_apr_n256", CheckKind::below, 0.0125, 0.0, st,
+       "in-zone L1(rho) of APR: measured 1.03e-2 against uniform fine 4.45e-3 and coarse 8.21e-3: the issue's "
+       "target (within 10% of fine, 4.9e-3) is NOT met, APR is worse than the coarse tube (split noise of the "
+       "gas entering the zone at v ~ 0.8); regression gate at measured +22%; an asymmetric split gives 1.41e-2",
+       {"apr_asymmetric_split", "break_symmetry"}},
+      {"rho_l1_outside_apr_1d", "rho_l1_outside", "d1_apr_n256", CheckKind::below, 5.1e-3, 0.0, st,
+       "L1(rho) outside the zone, where APR runs the coarse lattice: measured 4.68e-3 against the uniform "
+       "coarse 4.40e-3 (+6%); bound: no more than 16% worse than coarse; a 5% kernel-gradient error gives 8.2e-3",
+       {"kernel_norm", "break_symmetry"}},
+      {"v_l1_outside_apr_1d", "v_l1_outside", "d1_apr_n256", CheckKind::below, 0.018, 0.0, st,
+       "L1(v) outside the zone: measured 1.53e-2 against the uniform coarse 9.24e-3 (+65%: noise radiated "
+       "from the zone and fine children carried out of it); regression gate at measured +18%; an asymmetric "
+       "split gives 2.14e-2, a 5% kernel-gradient error 2.36e-2",
+       {"apr_asymmetric_split", "kernel_norm", "break_symmetry"}},
+      {"p_blip_contact_apr_1d", "p_blip_contact", "d1_apr_n256", CheckKind::below, 0.025, 0.0, st,
+       "largest |p/p* - 1| within 2h of the contact (inside the zone at t = 0.2): measured 1.98% against "
+       "uniform coarse 1.77% and fine 1.08%; bound +26%; an asymmetric split gives 2.7%, an asymmetric force 36%",
+       {"apr_asymmetric_split", "break_symmetry"}},
+      {"energy_apr_1d", "energy_drift", "d1_apr_n256", CheckKind::conservation_bound, 5e-4, 0.0, st,
+       "splits conserve energy exactly and merges put mu/2 |dv|^2 into heat; what is left is leapfrog error of "
+       "the relaxing children: measured 3.7e-4 (uniform coarse 4.3e-5); bound +35%; an asymmetric split "
+       "gives 6.4e-4 (only 4 merges by t = 0.2, so a merge without the energy fix is not seen here)",
+       {"apr_asymmetric_split", "break_symmetry"}},
   };
   return p;
 }
