@@ -209,7 +209,9 @@ std::vector<RunSpec> runs(Tier t) {
   std::vector<RunSpec> v = uniform_runs(t);
   auto add = [&v](const std::vector<RunSpec>& more) { v.insert(v.end(), more.begin(), more.end()); };
   add(apr_comparison(1, 256));
-  if (t != Tier::smoke) add(apr_comparison(3, 32));
+  // No 3D comparison: APR zones are spheres and must fit half the periodic width, 0.054 in the
+  // 3D tube at nx = 32 (radius + buffer < 0.054 leaves no zone worth the name). A slab zone
+  // needs a new region kind in solver/apr.
   if (t == Tier::full) add(apr_comparison(1, 512));
   return v;
 }
