@@ -268,9 +268,10 @@ RunSpec run(long dim, long nx, double periods = 1.0) {
 
 // The wave through a fixed zone at x = 0.5 (radius 0.25: entered at x = 0.25, left at 0.75); in
 // 2D/3D a disc (sphere) about the box centre, crossed by the plane wave. There the twin does not
-// cancel the noise (measured: reflection ~0.95, transmission ~2 after one period, i.e. noise
-// left over, presumably because 2D/3D particle noise is disordered and the run and its twin
-// drift apart), so the 2D/3D values are reported but not checked.
+// cancel the noise after one period (reflection ~0.95, transmission ~2): the 2D particle noise
+// is chaotic, so run and twin drift apart (a 1e-12 wave leaves them 2e-4 apart in rho after one
+// period, against 1e-11 in 1D; at t = 0.1 the subtraction still works, reflection 0.012). The
+// 2D/3D values are reported, not checked.
 RunSpec apr_run(long dim, long nx, long levels, const std::string& mode, double periods = 1.0) {
   RunSpec r = run(dim, nx, periods);
   const std::string tag = "_apr_l" + std::to_string(levels) + (mode == "derefine" ? "_deref" : "");
