@@ -352,17 +352,17 @@ APRSPH_PROBLEM(sound_wave) {
        {"kernel_norm", "break_symmetry"}},
       {"reflection_apr_1d_l1", "reflection", "d1_n64_apr_l1", CheckKind::below, 1e-3, 0.0, st,
        "left-going fundamental after one period over the amplitude sent, APR noise subtracted (twin at rest): "
-       "measured 4.95e-4, twice the uniform floor 2.5e-4 (five periods 2.8e-3, three levels 4.8e-3); bound 2x; "
-       "an asymmetric split gives 6.0e-3, constant alpha 3.1e-3",
+       "measured 4.27e-4 (4.95e-4 with mass-based h), 1.7x the uniform floor 2.5e-4; bound 2.3x; an "
+       "asymmetric split gives 5.4e-3, a 5% kernel-gradient error 5.7e-3, constant alpha 4.1e-3",
        {"apr_asymmetric_split", "kernel_norm", "no_viscosity_switch"}},
       {"transmission_apr_1d_l1", "transmission", "d1_n64_apr_l1", CheckKind::above, 0.985, 0.0, st,
-       "right-going fundamental after two crossings: measured 0.9946 (uniform lattice 0.9976: the zone's "
-       "noise raises the viscosity switch); bound 1% below; constant alpha = 1 gives 0.937",
+       "right-going fundamental after two crossings: measured 0.9944 (uniform lattice 0.9976: the zone's "
+       "noise raises the viscosity switch); bound 1% below; constant alpha = 1 gives 0.940",
        {"no_viscosity_switch"}},
-      {"blip_max_apr_1d_l1", "blip_max", "d1_n64_apr_l1", CheckKind::below, 0.12, 0.0, st,
-       "peak |drho/rho - analytic| within 2h of the boundaries over every step: measured 9.05%, the static "
-       "dipole of apr_static_box (9.05%) unchanged by the 1e-4 wave, i.e. 900x the wave; bound 1.33x as there; "
-       "an asymmetric split gives 21.1%",
+      {"blip_max_apr_1d_l1", "blip_max", "d1_n64_apr_l1", CheckKind::below, 0.085, 0.0, st,
+       "peak |drho/rho - analytic| within 2h of the boundaries over every step: measured 6.56%, the static "
+       "dipole of apr_static_box (6.56%) unchanged by the 1e-4 wave, i.e. 650x the wave; bound 1.3x as there; "
+       "an asymmetric split gives 21.2%",
        {"apr_asymmetric_split"}},
       {"momentum_apr_1d_l1", "momentum_drift", "d1_n64_apr_l1", CheckKind::conservation_bound, 1e-14, 0.0, st,
        "splits keep each parent's momentum and the pair forces stay antisymmetric across levels: measured "

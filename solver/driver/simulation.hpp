@@ -54,6 +54,9 @@ class Simulation {
   long particle_updates = 0;
   StepTimers timers;
   IntegratorConfig integrator;  // global (default) or individual timesteps, and the limiter
+  // Global steps only: take exactly the step's dt_limit, whatever the criteria say. For a twin run
+  // kept in lockstep with another whose steps already respect both runs' criteria.
+  bool follow_dt_limit = false;
 
   // With individual timesteps, one record per substep (when record_substeps is set): how many
   // particles were active and the substep's wall time (for the substep-cost benchmark).

@@ -27,10 +27,11 @@ std::unique_ptr<Simulation<D>> make_twin(const Simulation<D>& sim) {
 template <int D>
 class RestTwin : public StepModule<D> {
  public:
-  explicit RestTwin(std::unique_ptr<Simulation<D>> twin) : twin_(std::move(twin)) {}
+  explicit RestTwin(std::unique_ptr<Simulation<D>> twin) : twin_(std::move(twin)) { twin_->follow_dt_limit = true; }
   const char* name() const override { return "rest_twin"; }
-  // Lockstep: the twin first takes the run's last step, then the run's next step is capped at the
-  // twin's timestep, so the next gap fits in one twin step too. Both then take the same steps (the
+  // Lockstep: the twin first takes the run's last step exactly (follow_dt_limit: the run's own
+  // bound on new APR children differs from the twin's in the last digits), then the run's next step
+  // is capped at the twin's timestep, so the next gap suits the twin too. Both take the same steps (the
   // noise's time-stepping error, ~1% of it, would otherwise not cancel: it exceeds a 1e-4 wave).
   // Added after the Apr module, so the cap is the last word on the run's dt.
   void before_step(Simulation<D>& sim) override {
