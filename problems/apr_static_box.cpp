@@ -57,6 +57,8 @@ std::vector<RunSpec> runs(Tier t) {
   if (t == Tier::standard) return v;
   for (const auto& [name, o] : remedies()) {
     v.push_back(run("remedy_" + name + "_d1", 1, 64, 1, "refine", 5.0, "remedy_" + name + "_1d", o));
+    // The plain 0.2 h separation makes tight 1D pairs whose expansion drives u negative (t ~ 0.23).
+    v.back().expect_failure = name == "plain" || name == "buffer" || name == "plain_numberh";
     v.push_back(run("remedy_" + name + "_d2", 2, 32, 1, "refine", 5.0, "remedy_" + name + "_2d", o));
   }
   v.push_back(run("d3_l1_refine_n24", 3, 24, 1, "refine", 5.0));

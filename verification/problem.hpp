@@ -40,6 +40,9 @@ struct RunSpec {
   std::string variant;  // uniform, uniform_fine, apr, ...
   double resolution = 0.0;
   std::vector<std::string> overrides;  // "key=value"
+  // A configuration kept to show that it fails (e.g. the plain APR method, unstable in 1D): its
+  // failure is reported with the run, but does not fail the verification.
+  bool expect_failure = false;
 };
 
 // A convergence fit: metric against resolution over the runs of one variant.

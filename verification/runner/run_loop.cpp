@@ -274,6 +274,7 @@ json execute_run(const Problem& problem, ParamSet params, const RunOptions& opt)
     result["status"] = "failed";
     result["error"] = e.what();
     if (!result.contains("metrics")) result["metrics"] = json::object();
+    if (!result.contains("snapshots")) result["snapshots"] = json::array();
     log << "FAILED: " << e.what() << "\n";
   }
   write_atomically(dir / "result.json", result.dump(1) + "\n");

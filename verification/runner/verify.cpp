@@ -97,6 +97,7 @@ json evaluate_problem(const Problem& p, Tier tier, const std::vector<Job*>& jobs
   for (const Job* j : jobs) {
     json r = j->result;
     r["dir"] = p.name + "/" + j->spec.label;
+    r["expect_failure"] = j->spec.expect_failure;
     runs.push_back(r);
   }
   json checks = json::array();
@@ -124,7 +125,10 @@ json evaluate_problem(const Problem& p, Tier tier, const std::vector<Job*>& jobs
                 c.name.c_str(), c.run.c_str(), v, check_kind_name(c.kind), c.threshold);
   }
   for (const Job* j : jobs)
-    if (j->result["status"] != "ok") {
+    if (j->result["status"] != "ok" && j->spec.expect_failure) {
+      std::printf("EXPECTED %-16s run %s failed as it is kept to show: %s\n", p.name.c_str(), j->spec.label.c_str(),
+                  j->result["error"].dump().c_str());
+    } else if (j->result["status"] != "ok") {
       all = false;
       ++failed;
       std::printf("FAIL     %-16s run %s: %s\n", p.name.c_str(), j->spec.label.c_str(),
@@ -171,7 +175,9 @@ int run_verify(const VerifyOptions& opt) {
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(io);
         input_error = j.problem->name + "/" + j.spec.label + ": " + e.what();
-        j.result = {{"status", "failed"}, {"error", e.what()}, {"metrics", json::object()}};
+        j.result = {{"status", "failed"}, {"error", e.what()}, {"metrics", json::object()},
+                    {"problem", j.problem->name}, {"label", j.spec.label}, {"variant", j.spec.variant},
+                    {"snapshots", json::array()}};
       }
       std::lock_guard<std::mutex> lock(io);
       // A failed run may carry no metrics: read the wall time defensively.

@@ -109,6 +109,14 @@ REMEDY_METRICS = ("blip_max", "blip_rms", "background_rms", "dipole_inside", "di
                   "reflection", "transmission", "energy_drift", "momentum_drift", "wall_seconds")
 
 
+def _status(run):
+    """A run's status, with its error when it failed (a remedy's failure is a result in itself)."""
+    if run.status == "ok":
+        return "ok"
+    error = (getattr(run, "data", None) or {}).get("error") or ""
+    return f"{run.status}: {error}" if error else run.status
+
+
 def remedy_table(problem):
     """One row per run of a `remedy_*` variant, so the reader sees why the default was chosen; None
     when the problem has no such runs (below the full tier)."""
@@ -116,7 +124,7 @@ def remedy_table(problem):
     if not runs:
         return None
     cols = [k for k in REMEDY_METRICS if any(k in r.metrics for r in runs)]
-    rows = [(r.label, r.status) + tuple(fmt(r.metrics.get(k), 3) for k in cols) for r in runs]
+    rows = [(r.label, _status(r)) + tuple(fmt(r.metrics.get(k), 3) for k in cols) for r in runs]
     return Table(("run", "status") + tuple(cols), rows)
 
 
