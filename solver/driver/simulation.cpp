@@ -47,6 +47,16 @@ void Simulation<D>::prepare_restart() {
 }
 
 template <int D>
+void Simulation<D>::restore_timestep_state(std::vector<double> dt_wanted, std::vector<std::int8_t> bin) {
+  if (dt_wanted.size() != particles.size() || bin.size() != particles.size())
+    throw InputError("the restart timestep state does not match the particle count");
+  ts_ = TimestepState{};
+  ts_.resize(particles.size());
+  ts_.dt_wanted = std::move(dt_wanted);
+  ts_.bin = std::move(bin);
+}
+
+template <int D>
 void Simulation<D>::derivatives(double dt_switch) {
   const std::vector<int> active = all_indices();
   divv_old_ = particles.divv;

@@ -82,6 +82,11 @@ class Simulation {
   std::vector<int> synchronised_particles() const;
   // Per-particle bins and step ticks (individual timesteps), indexed like the particles.
   const TimestepState& timestep_state() const { return ts_; }
+  // Restart with individual timesteps: the per-particle state the next block depends on beyond
+  // the particle fields (each criterion dt, which sets the block length and the bins, and the
+  // last block's bins, which place new APR particles), as written in the snapshot. Without it a
+  // restart would recompute the criteria from the kicked velocities and differ in the last bits.
+  void restore_timestep_state(std::vector<double> dt_wanted, std::vector<std::int8_t> bin);
   // Particles per bin (index = bin) and the deepest bin in use.
   std::vector<long> bin_counts() const;
 

@@ -15,6 +15,8 @@ namespace aprsph {
 namespace {
 
 constexpr const char* kFormat = "aprsph-snapshot-1";
+constexpr const char* kTimestepCriterion = "TimestepCriterion";
+constexpr const char* kTimestepBin = "TimestepBin";
 
 // Closes an HDF5 handle on scope exit.
 struct Handle {
@@ -160,6 +162,12 @@ void write_snapshot(const std::string& path, const Simulation<D>& sim, const Sna
       });
       for (const auto& [name, values] : meta.datasets)
         if (values.size() == n) write_dataset(grp, name, values.data(), n, 1);
+      // Individual timesteps: the step state the next block reads (Simulation::restore_timestep_state).
+      const TimestepState& ts = sim.timestep_state();
+      if (sim.integrator.individual_timesteps && ts.size() == n) {
+        write_dataset(grp, kTimestepCriterion, ts.dt_wanted.data(), n, 1);
+        write_dataset(grp, kTimestepBin, ts.bin.data(), n, 1);
+      }
     }
     {
       Handle grp(H5Gcreate2(file, "aprsph", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
@@ -299,6 +307,13 @@ SnapshotMeta read_snapshot(const std::string& path, Simulation<D>& sim) {
       std::copy(buf.begin(), buf.end(), v.begin());
     }
   });
+  if (H5Lexists(part, kTimestepCriterion, H5P_DEFAULT) > 0) {
+    std::vector<double> dt;
+    std::vector<std::int8_t> bin;
+    if (!read_dataset(part, kTimestepCriterion, dt, n, 1) || !read_dataset(part, kTimestepBin, bin, n, 1))
+      throw InputError("snapshot " + path + ": the individual-timestep datasets are incomplete");
+    sim.restore_timestep_state(std::move(dt), std::move(bin));
+  }
   return meta;
 }
 

@@ -1,13 +1,16 @@
 // Individual (block) timesteps in Simulation: second order kept on a sound wave across a graded
 // lattice (several bins), agreement with global steps, conservation figures, the limiter and
-// particles added by a module starting on the shortest bin.
+// particles added by a module starting on the shortest bin, and bit-identical restart.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <map>
 
 #include "solver/driver/conserved.hpp"
+#include "solver/io/snapshot.hpp"
 #include "solver/tests/test_util.hpp"
 
 using namespace aprsph;
@@ -230,4 +233,53 @@ TEST(IndividualTimesteps, NewParticlesStartOnTheShortestBinThenRelax) {
       if (sim.particles.id[i] == id) {
         EXPECT_LE(sim.timestep_state().bin[i], 1);
       }
+}
+
+namespace {
+
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+}  // namespace
+
+TEST(IndividualTimesteps, RestartIsBitIdentical) {
+  // N blocks, a snapshot at the block boundary, N more blocks from it == 2N blocks in one run,
+  // bit for bit, on the hot disc (several bins, the limiter waking sleepers).
+  constexpr int kBlocks = 3;
+  const auto dir = std::filesystem::temp_directory_path() / "aprsph_restart_individual_test";
+  std::filesystem::create_directories(dir);
+  const std::string file = (dir / "mid.h5").string();
+  auto full = hot_disc(true);
+  full.initialise();
+  for (int b = 0; b < 2 * kBlocks; ++b) full.step();
+  ASSERT_GE(full.bin_counts().size(), 3u);  // the case exercises several bins
+
+  auto first = hot_disc(true);
+  first.initialise();
+  for (int b = 0; b < kBlocks; ++b) first.step();
+  write_snapshot(file, first, SnapshotMeta{});
+  Simulation<2> second;
+  second.hydro = first.hydro;
+  second.integrator = first.integrator;
+  read_snapshot(file, second);
+  second.prepare_restart();
+  for (int b = 0; b < kBlocks; ++b) second.step();
+  const auto& a = second.particles;
+  const auto& r = full.particles;
+  EXPECT_EQ(second.step_count, full.step_count);
+  EXPECT_EQ(second.time, full.time);
+  EXPECT_TRUE(same_bits(a.id, r.id));
+  EXPECT_TRUE(same_bits(a.pos, r.pos));
+  EXPECT_TRUE(same_bits(a.vel, r.vel));
+  EXPECT_TRUE(same_bits(a.u, r.u));
+  EXPECT_TRUE(same_bits(a.h, r.h));
+  EXPECT_TRUE(same_bits(a.rho, r.rho));
+  EXPECT_TRUE(same_bits(a.acc, r.acc));
+  EXPECT_TRUE(same_bits(a.alpha, r.alpha));
+  EXPECT_TRUE(same_bits(a.divv, r.divv));
+  EXPECT_TRUE(same_bits(second.timestep_state().bin, full.timestep_state().bin));
+  EXPECT_TRUE(same_bits(second.timestep_state().dt_wanted, full.timestep_state().dt_wanted));
+  std::filesystem::remove_all(dir);
 }
