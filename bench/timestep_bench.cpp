@@ -1,12 +1,13 @@
 // aprsph-bench-timestep: cost of an individual-timestep substep against the fraction of active
 // particles, depth of the bin hierarchy on a centrally concentrated (hot-core) setup, and the
 // speed-up of individual over global timesteps when a small region sets the shortest step.
-// Usage: aprsph-bench-timestep [n_per_side=46] [blocks=2]
+// Usage: aprsph-bench-timestep [n_per_side=46] [blocks=2] [sections=substep,deep,speedup]
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <string>
 
 #include "solver/driver/simulation.hpp"
 
@@ -37,8 +38,52 @@ Simulation<3> hot_core(int n, double core_fraction, double contrast, bool indivi
   return sim;
 }
 
+// The core fraction whose active set (the core plus a rim of about 5 spacings, where the hot
+// core's signal speed shortens the step: measured at 46^3) is `active` of the particles.
+double core_for_active(int n, double active) {
+  const double r_active = std::cbrt(active * 3.0 / (4.0 * M_PI)) * n;  // in particle spacings
+  const double r_core = std::max(1.5, r_active - 5.0) / n;
+  return 4.0 * M_PI / 3.0 * r_core * r_core * r_core;
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Mean wall time and mean per-stage times of a set of substeps (or steps).
+struct Cost {
+  double seconds = 0.0;
+  int count = 0;
+  std::map<std::string, double> stages;
+  void add(double s, const std::map<std::string, double>& st) {
+    seconds += s;
+    ++count;
+    for (const auto& [k, v] : st) stages[k] += v;
+  }
+  double mean() const { return count ? seconds / count : NAN; }
+  void print_stages() const {
+    std::printf("    stages (ms):");
+    for (const auto& [k, v] : stages)
+      if (v / count > 1e-4) std::printf(" %s %.2f", k.c_str(), 1e3 * v / count);
+    std::printf("\n");
+  }
+};
+
+// One global step of the same setup: the reference a full substep is compared with.
+Cost global_step_cost(int n, double frac, int steps) {
+  auto sim = hot_core(n, frac, 8.0, false, false);
+  sim.initialise();
+  Cost c;
+  for (int s = 0; s < steps; ++s) {
+    const auto before = sim.timers.seconds;
+    const auto t0 = std::chrono::steady_clock::now();
+    sim.step();
+    const double wall = seconds_since(t0);
+    auto st = sim.timers.seconds;
+    for (const auto& [k, v] : before) st[k] -= v;
+    c.add(wall, st);
+  }
+  return c;
 }
 
 }  // namespace
@@ -46,35 +91,42 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 int main(int argc, char** argv) {
   const int n = argc > 1 ? std::atoi(argv[1]) : 46;
   const int blocks = argc > 2 ? std::atoi(argv[2]) : 2;
+  const std::string sections = argc > 3 ? argv[3] : "substep,deep,speedup";
+  auto wanted = [&](const char* name) { return sections.find(name) != std::string::npos; };
   const long total = static_cast<long>(n) * n * n;
   std::printf("# aprsph-bench-timestep: %ld particles (%d^3), %d blocks per case\n", total, n, blocks);
 
-  // 1. Substep cost against active fraction: hot cores of 1% and 10% with a contrast of 8 (3 bins),
-  // limiter off so the active set is the core alone; the last substep of a block is the full one.
-  std::printf("\n## substep cost against active fraction (limiter off, contrast 8)\n");
-  std::printf("%-10s %12s %14s %14s\n", "core", "active_frac", "substep_s", "rel_to_full");
-  for (double frac : {0.01, 0.1}) {
-    auto sim = hot_core(n, frac, 8.0, true, false);
-    sim.initialise();
-    sim.step();  // warm-up block (bins settle)
-    sim.record_substeps = true;
-    for (int b = 0; b < blocks; ++b) sim.step();
-    std::map<long, std::pair<double, int>> by_active;
-    for (const auto& r : sim.substep_log) {
-      by_active[r.active].first += r.seconds;
-      by_active[r.active].second += 1;
+  // 1. Substep cost against active fraction: hot cores (contrast 8, 3 bins) sized so about 1% and
+  // 10% of the particles are active in the short substeps, limiter off so the active set is the
+  // core and its rim; the last substep of a block is the full one (100% active). A global step of
+  // the same setup is the reference for the full substep.
+  if (wanted("substep")) {
+    std::printf("\n## substep cost against active fraction (limiter off, contrast 8)\n");
+    std::printf("%-10s %12s %14s %14s\n", "core", "active_frac", "substep_s", "rel_to_full");
+    for (double target : {0.01, 0.1}) {
+      const double frac = core_for_active(n, target);
+      auto sim = hot_core(n, frac, 8.0, true, false);
+      sim.initialise();
+      sim.step();  // warm-up block (bins settle)
+      sim.record_substeps = true;
+      for (int b = 0; b < blocks; ++b) sim.step();
+      std::map<long, Cost> by_active;
+      for (const auto& r : sim.substep_log) by_active[r.active].add(r.seconds, r.stages);
+      const double full = by_active.count(total) ? by_active[total].mean() : NAN;
+      for (const auto& [a, c] : by_active) {
+        std::printf("%-10.4f %12.4f %14.5f %14.4f\n", frac, static_cast<double>(a) / total, c.mean(),
+                    c.mean() / full);
+        c.print_stages();
+      }
     }
-    const double full = by_active.count(total) ? by_active[total].first / by_active[total].second : NAN;
-    for (const auto& [a, st] : by_active) {
-      if (st.second < 1) continue;
-      std::printf("%-10.2f %12.4f %14.5f %14.4f\n", frac, static_cast<double>(a) / total, st.first / st.second,
-                  st.first / st.second / full);
-    }
+    const Cost g = global_step_cost(n, 0.01, blocks + 1);
+    std::printf("global step (core 1%%): %.5f s\n", g.mean());
+    g.print_stages();
   }
 
   // 2. Deep hierarchy: a contrast of 256 (8 bins) with the limiter.
-  std::printf("\n## deep hierarchy (core 0.5%%, contrast 256, limiter on)\n");
-  {
+  if (wanted("deep")) {
+    std::printf("\n## deep hierarchy (core 0.5%%, contrast 256, limiter on)\n");
     auto sim = hot_core(n, 0.005, 256.0, true, true);
     sim.initialise();
     for (int b = 0; b < blocks; ++b) sim.step();
@@ -86,6 +138,7 @@ int main(int argc, char** argv) {
   }
 
   // 3. Speed-up: the same physical time with global and with individual steps (limiter on).
+  if (!wanted("speedup")) return 0;
   std::printf("\n## speed-up of individual over global timesteps (core 1%%, contrast 16)\n");
   double t_end = 0.0, wall_ind = 0.0, wall_glob = 0.0;
   long upd_ind = 0, upd_glob = 0;

@@ -37,13 +37,13 @@ void Simulation<D>::rebuild_tree() {
     tree_.relabel_identity();
   });
   moved_since_build_ = 0.0;
-  h_min_at_build_ = particles.size() ? *std::min_element(particles.h.begin(), particles.h.end()) : 0.0;
 }
 
 template <int D>
 void Simulation<D>::prepare_restart() {
   if (particles.size() == 0) throw InputError("the restart snapshot has no particles");
   tree_.build(particles.pos, particles.h, box);
+  moved_since_build_ = 0.0;
 }
 
 template <int D>
@@ -186,6 +186,7 @@ double Simulation<D>::block_step(double dt_limit) {
   std::fill(ts_.length.begin(), ts_.length.end(), 0);  // every particle starts a step at tick 0
   ts_.rho_last = p.rho;
   ts_.h_last = p.h;
+  h_min_block_ = p.size() ? *std::min_element(p.h.begin(), p.h.end()) : 0.0;
   for (auto& m : modules_)
     if (auto* apr = dynamic_cast<Apr<D>*>(m.get()); apr && !apr->active_particles)
       apr->active_particles = [](const Simulation<D>& s) { return s.synchronised_particles(); };
@@ -203,8 +204,11 @@ double Simulation<D>::block_step(double dt_limit) {
 template <int D>
 void Simulation<D>::substep(double block) {
   const auto t0 = std::chrono::steady_clock::now();
+  const std::map<std::string, double> stages0 = record_substeps ? timers.seconds : std::map<std::string, double>{};
   const bool changed = apply_modules();
-  if (tick_now_ == 0 || changed) rebuild_tree();
+  // The last substep of a block rebuilt the tree at these positions (as did initialise and a
+  // restart), so a block starts without a build unless particles changed or moved since.
+  if (changed || (tick_now_ == 0 && moved_since_build_ > 0.0)) rebuild_tree();
   const std::vector<int> starting = synchronised_particles();
   choose_bins(block, changed);
   half_kick(starting);
@@ -213,9 +217,12 @@ void Simulation<D>::substep(double block) {
   active_derivatives(active);
   half_kick(active);
   ++timers.counts["substeps"];
-  if (record_substeps)
-    substep_log.push_back({static_cast<long>(active.size()),
-                           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
+  if (record_substeps) {
+    SubstepRecord r{static_cast<long>(active.size()),
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), timers.seconds};
+    for (const auto& [stage, sec] : stages0) r.stages[stage] -= sec;
+    substep_log.push_back(std::move(r));
+  }
 }
 
 // Runs the modules on the synchronised particles. Returns true if particles were added, removed
@@ -278,12 +285,15 @@ void Simulation<D>::choose_bins(double block, bool fresh_particles) {
       }
       timers.counts["woken"] += woken;
     }
+    int max_bin = 0;
     for (int i : starting) {
       ts_.bin[i] = static_cast<std::int8_t>(std::min(bin[i], bins::kMaxBin));
       ts_.t_begin[i] = tick_now_;
       ts_.length[i] = bins::ticks_of(ts_.bin[i]);
-      timers.counts["max_bin"] = std::max<long>(timers.counts["max_bin"], ts_.bin[i]);
+      max_bin = std::max<int>(max_bin, ts_.bin[i]);
     }
+    long& deepest_seen = timers.counts["max_bin"];
+    deepest_seen = std::max<long>(deepest_seen, max_bin);
   });
 }
 
@@ -302,8 +312,11 @@ void Simulation<D>::half_kick(const std::vector<int>& which) {
 }
 
 // Drifts every particle to the next sync point (the earliest end of a step) and returns the
-// particles whose step ends there. The tree is refitted, or rebuilt once particles may have
-// moved a quarter of the smallest smoothing length (a refit stays correct, only slower).
+// particles whose step ends there. The tree is rebuilt when every particle is active there (the
+// end of the block, paid once per block like a global step's build), or when at least
+// 1/kRebuildShare are active and particles may have moved a quarter of the block's smallest h;
+// otherwise it is refitted (always exact, only slower as boxes loosen), so a substep with few
+// active particles pays no O(N log N) build.
 template <int D>
 std::vector<int> Simulation<D>::drift_to_next_sync() {
   auto& p = particles;
@@ -324,13 +337,17 @@ std::vector<int> Simulation<D>::drift_to_next_sync() {
   tick_now_ = next;
   time = block_t0_ + static_cast<double>(tick_now_) * tick_;
   moved_since_build_ += dt * std::sqrt(v2max);
-  if (moved_since_build_ > 0.25 * h_min_at_build_) {
+  std::size_t n_active = 0;
+  for (std::size_t i = 0; i < n; ++i) n_active += ts_.t_end(i) == next;
+  const bool many = n_active * kRebuildShare >= n;
+  if (next == bins::kBlockTicks || (many && moved_since_build_ > 0.25 * h_min_block_)) {
     rebuild_tree();
     ++timers.counts["tree_rebuilds"];
   } else {
     timed("tree", [&] { tree_.refit(p.pos, p.h); });
   }
   std::vector<int> active;
+  active.reserve(n_active);
   for (std::size_t i = 0; i < n; ++i)
     if (ts_.t_end(i) == next) active.push_back(static_cast<int>(i));
   return active;
@@ -356,9 +373,12 @@ void Simulation<D>::predict() {
       vel_pred_[i] = p.fixed[i] ? p.vel[i] : Vec<D>(p.vel[i] + since_mid * p.acc[i]);
       u_pred_[i] = (p.fixed[i] || !evolve_u) ? p.u[i] : p.u[i] + since_mid * p.dudt[i];
       if (ts_.t_end(i) != tick_now_ && !p.fixed[i]) {
-        const double dlnrho = -p.divv[i] * since_begin;
-        p.rho[i] = ts_.rho_last[i] * std::exp(dlnrho);
-        p.h[i] = ts_.h_last[i] * std::exp(-dlnrho / D);
+        // h grows by exp(div v t / D), rho falls by its D-th power (one exp per particle).
+        const double grow = std::exp(p.divv[i] * since_begin / D);
+        double shrink = 1.0 / grow;
+        for (int k = 1; k < D; ++k) shrink /= grow;
+        p.rho[i] = ts_.rho_last[i] * shrink;
+        p.h[i] = ts_.h_last[i] * grow;
       }
     }
   });

@@ -60,6 +60,7 @@ class Simulation {
   struct SubstepRecord {
     long active;
     double seconds;
+    std::map<std::string, double> stages;  // the substep's share of timers.seconds
   };
   bool record_substeps = false;
   std::vector<SubstepRecord> substep_log;
@@ -115,7 +116,9 @@ class Simulation {
   double tick_ = 0.0;      // seconds per tick in the current block
   double block_t0_ = 0.0;  // time at the start of the current block
   double moved_since_build_ = 0.0;  // bound on any particle's displacement since the last build
-  double h_min_at_build_ = 0.0;
+  double h_min_block_ = 0.0;        // smallest h at the start of the current block
+  // A mid-block substep rebuilds a loosened tree only with at least 1/kRebuildShare active.
+  static constexpr std::size_t kRebuildShare = 8;
 
   void derivatives(double dt_switch);
   double global_step(double dt_limit);

@@ -280,7 +280,13 @@ class NeighbourTree {
   int build_node(const std::vector<Vec<D>>& pos, int begin, int end) {
     const int self = static_cast<int>(nodes_.size());
     nodes_.push_back(Node{Vec<D>::Zero(), Vec<D>::Zero(), 0.0, begin, end, -1, -1});
-    if (end - begin <= kLeafSize) return self;
+    if (end - begin <= kLeafSize) {
+      // A leaf keeps its particles in input order. With the index tie-break below this makes a
+      // build over particles already in tree order return the identity and the same nodes, so a
+      // tree rebuilt over a restart snapshot is the tree the uninterrupted run kept.
+      std::sort(perm_.begin() + begin, perm_.begin() + end);
+      return self;
+    }
     Vec<D> lo = pos[perm_[begin]], hi = lo;
     for (int k = begin + 1; k < end; ++k) {
       lo = lo.cwiseMin(pos[perm_[k]]);
