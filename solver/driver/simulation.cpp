@@ -266,7 +266,7 @@ void Simulation<D>::choose_bins(double block, bool fresh_particles) {
         continue;
       }
       const int wanted = bins::bin_for(ts_.dt_wanted[i], block);
-      bin[i] = ts_.bin[i] < 0 ? std::max(wanted, deepest)
+      bin[i] = ts_.bin[i] < 0 ? bins::new_particle_bin(wanted, deepest, tick_now_)
                : tick_now_ == 0 ? wanted
                                 : bins::next_bin(ts_.bin[i], wanted, tick_now_);
     }

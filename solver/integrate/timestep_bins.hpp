@@ -1,6 +1,7 @@
 // Power-of-two timestep bins for individual (block) timesteps (Price et al. 2018, PASA 35, e031,
 // sec. 2.3.2): bin b steps dt_block / 2^b, times are integer ticks of dt_block / 2^kMaxBin.
 #pragma once
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <unordered_map>
@@ -48,12 +49,22 @@ inline int next_bin(int old_bin, int wanted, Tick t) {
   return b;
 }
 
+// The bin of a particle created at tick t (an APR child or merged particle): at least as deep as
+// its criterion and the deepest bin in use, and deep enough that t is one of its sync points, so
+// its step ends inside the block like every other.
+inline int new_particle_bin(int wanted, int deepest, Tick t) {
+  int b = std::max(wanted, deepest);
+  while (b < kMaxBin && !aligned(t, b)) ++b;
+  return b;
+}
+
 // The block length: the shortest desired step times the largest power of two that keeps the
 // longest bin within the longest desired step, so the shortest particle steps exactly its own
 // dt (as a global step would) and a uniform problem gets one bin.
 inline double block_length(double dt_min, double dt_max_desired) {
   if (!(dt_max_desired > dt_min)) return dt_min;
-  const int levels = std::min(kMaxBin, static_cast<int>(std::floor(std::log2(dt_max_desired / dt_min))));
+  const double ratio = std::log2(dt_max_desired / dt_min);  // +inf if a particle wants no limit
+  const int levels = ratio >= kMaxBin ? kMaxBin : static_cast<int>(std::floor(ratio));
   return std::ldexp(dt_min, levels);
 }
 

@@ -25,7 +25,17 @@ TEST(TimestepBins, LongerBinOnlyAtItsSyncPoint) {
   EXPECT_EQ(bins::next_bin(3, 0, 0), 0);
 }
 
+TEST(TimestepBins, NewParticleBinIsAlignedWithItsStart) {
+  const Tick q = bins::ticks_of(2);  // a quarter of the block
+  EXPECT_EQ(bins::new_particle_bin(0, 1, 0), 1);       // the deepest bin in use
+  EXPECT_EQ(bins::new_particle_bin(3, 1, 2 * q), 3);   // or its criterion's, if deeper
+  // Created at 3/4 of the block: bin 1 would end past the block end, bin 2 ends at it.
+  EXPECT_EQ(bins::new_particle_bin(0, 1, 3 * q), 2);
+  EXPECT_LE(3 * q + bins::ticks_of(bins::new_particle_bin(0, 1, 3 * q)), bins::kBlockTicks);
+}
+
 TEST(TimestepBins, BlockIsShortestStepTimesAPowerOfTwo) {
+  EXPECT_DOUBLE_EQ(bins::block_length(0.1, INFINITY), std::ldexp(0.1, bins::kMaxBin));  // no limit wanted
   EXPECT_DOUBLE_EQ(bins::block_length(0.1, 0.15), 0.1);  // uniform problem: one bin, the global step
   EXPECT_DOUBLE_EQ(bins::block_length(0.1, 0.45), 0.4);
   EXPECT_DOUBLE_EQ(bins::block_length(0.1, 0.1), 0.1);
