@@ -273,8 +273,7 @@ void Simulation<D>::choose_bins(double block, bool fresh_particles) {
     if (integrator.limiter) {
       std::vector<int> wake;
       const double support = kernels::support_radius(hydro.kernel);
-      for (int pass = 0; pass < bins::kMaxBin; ++pass)
-        if (!limit_bins(p, tree_, support, starting, is_starting, integrator.max_bin_difference(), bin, wake)) break;
+      limit_bins_to_fixpoint(p, tree_, support, starting, is_starting, integrator.max_bin_difference(), bin, wake);
       const bool evolve_u = hydro.eos.evolves_u();
       long woken = 0;
       for (std::size_t j = 0; j < n; ++j) {

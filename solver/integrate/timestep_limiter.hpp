@@ -12,47 +12,105 @@
 
 namespace aprsph {
 
-// `bin` holds, for the particles starting a step now (`starting`), their tentative bins and, for
-// the others, their current ones. Deepens each starting particle to within max_diff of its
-// deepest neighbour, and raises in `wake` (size n, -1 = none) the bin each sleeping neighbour
-// must move to. Returns true if a starting bin changed: the caller repeats the pass until none
-// does, so a deep bin propagates through the starters at once (sleepers follow at their next
-// sync point). Pairs are those of the force sum (r < support max(h_i, h_j)); fixed particles
-// neither limit nor are limited.
+// Particles per cell of the limiter's cached neighbour queries (as kCellSize for the hydro loops).
+constexpr int kLimiterCellSize = 24;
+
+// `bin` holds, for the particles starting a step now (`is_starting`), their tentative bins and, for
+// the others, their current ones. One pass over `check` (some of the starting particles): deepens
+// each to within max_diff of its deepest neighbour, and raises in `wake` (size n, -1 = none) the
+// bin each sleeping neighbour must move to. Returns the checked particles whose bin changed.
+// Pairs are those of the force sum (r < support max(h_i, h_j)); fixed particles neither limit nor
+// are limited. Each particle's new bin depends only on the bins before the pass, so the result
+// does not depend on the thread schedule.
 template <int D>
-bool limit_bins(const ParticleSet<D>& p, const NeighbourTree<D>& tree, double support,
-                const std::vector<int>& starting, const std::vector<char>& is_starting, int max_diff,
-                std::vector<int>& bin, std::vector<int>& wake) {
-  const int n_start = static_cast<int>(starting.size());
-  std::vector<int> limited(n_start);
+std::vector<int> limit_bins(const ParticleSet<D>& p, const NeighbourTree<D>& tree, double support,
+                            const std::vector<int>& check, const std::vector<char>& is_starting, int max_diff,
+                            std::vector<int>& bin, std::vector<int>& wake) {
+  const int n_check = static_cast<int>(check.size());
+  std::vector<int> limited(p.size());
   if (wake.size() != p.size()) wake.assign(p.size(), -1);
-#pragma omp parallel if (n_start > 4000)
+  // By tree cell, as in the force loop: one walk per cell fills a cache of candidates, each
+  // particle then selects its pairs from it (the same pairs as a per-particle query).
+  std::vector<int> cell_nodes, offsets, members;
+  tree.group_by_cell(check, kLimiterCellSize, cell_nodes, offsets, members);
+  const int n_groups = static_cast<int>(cell_nodes.size());
+  const double half_lmin = 0.5 * tree.box().min_periodic_length();
+#pragma omp parallel if (n_check > 4000)
   {
     std::vector<Neighbour<D>> nb;
-#pragma omp for schedule(dynamic, 64)
-    for (int a = 0; a < n_start; ++a) {
-      const int i = starting[a];
+    std::vector<int> js, sel;
+    CellCache<D> cache;
+    auto limit_one = [&](int i, const CellCache<D>* cc) {
       int b = bin[i];
       if (!p.fixed[i]) {
-        tree.symmetric(p.pos[i], p.h[i], support, nb);
-        for (const auto& n : nb)
-          if (!p.fixed[n.j]) b = std::max(b, bin[n.j] - max_diff);
-        for (const auto& n : nb) {
-          const int j = n.j;
+        js.clear();
+        if (cc) {
+          cache.select_symmetric(p.pos[i], p.h[i], support, sel);
+          for (int k : sel) js.push_back(cache.j[k]);
+        } else {
+          tree.symmetric(p.pos[i], p.h[i], support, nb);
+          for (const auto& n : nb) js.push_back(n.j);
+        }
+        for (int j : js)
+          if (!p.fixed[j]) b = std::max(b, bin[j] - max_diff);
+        for (int j : js) {
           if (p.fixed[j] || is_starting[j] || bin[j] >= b - max_diff) continue;
 #pragma omp critical(aprsph_wake)
           wake[j] = std::max(wake[j], b - max_diff);
         }
       }
-      limited[a] = b;
+      limited[i] = b;
+    };
+#pragma omp for schedule(dynamic, 1)
+    for (int g = 0; g < n_groups; ++g) {
+      const int b = offsets[g], e = offsets[g + 1];
+      Vec<D> lo, hi;
+      double hq;
+      cell_extent(p.pos, p.h, members, b, e, lo, hi, hq);
+      // A radius beyond half a periodic length could see two images of one particle.
+      const bool cached = support * std::max(hq, tree.hmax()) < half_lmin;
+      if (cached) tree.collect_symmetric(lo, hi, hq, support, cache);
+      for (int a = b; a < e; ++a) limit_one(members[a], cached ? &cache : nullptr);
     }
   }
-  bool changed = false;
-  for (int a = 0; a < n_start; ++a) {
-    changed |= bin[starting[a]] != limited[a];
-    bin[starting[a]] = limited[a];
+  std::vector<int> changed;
+  for (int i : check) {
+    if (bin[i] != limited[i]) changed.push_back(i);
+    bin[i] = limited[i];
   }
   return changed;
+}
+
+// limit_bins until no starting bin changes, so a deep bin propagates through the starters at once
+// (sleepers follow at their next sync point; Saitoh & Makino 2009). The first pass checks every
+// starting particle; later passes only the starting neighbours of those that just changed (the
+// pair criterion is symmetric, so a query around each changed particle finds them): the same
+// fixed point as repeating full passes, for the cost of one. Returns the passes that changed a bin.
+template <int D>
+int limit_bins_to_fixpoint(const ParticleSet<D>& p, const NeighbourTree<D>& tree, double support,
+                           const std::vector<int>& starting, const std::vector<char>& is_starting, int max_diff,
+                           std::vector<int>& bin, std::vector<int>& wake) {
+  std::vector<int> check = starting;
+  std::vector<char> queued(p.size(), 0);
+  std::vector<Neighbour<D>> nb;
+  int passes = 0;
+  for (int pass = 0; pass < bins::kMaxBin && !check.empty(); ++pass) {
+    const std::vector<int> changed = limit_bins(p, tree, support, check, is_starting, max_diff, bin, wake);
+    if (changed.empty()) break;
+    ++passes;
+    check.clear();
+    for (int c : changed) {
+      tree.symmetric(p.pos[c], p.h[c], support, nb);
+      for (const auto& n : nb)
+        if (is_starting[n.j] && !queued[n.j]) {
+          queued[n.j] = 1;
+          check.push_back(n.j);
+        }
+    }
+    std::sort(check.begin(), check.end());
+    for (int c : check) queued[c] = 0;
+  }
+  return passes;
 }
 
 // Moves sleeping particle j, mid-step at tick `now`, to the shorter bin `new_bin`: its step now

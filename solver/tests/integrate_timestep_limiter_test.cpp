@@ -25,8 +25,7 @@ TEST(TimestepLimiter, DeepensStartersAndWakesSleepersNearADeepBin) {
   }
   bin[32] = 8;
   std::vector<int> wake;
-  int passes = 0;
-  while (limit_bins(p, tree, 3.0, starting, is_starting, 2, bin, wake)) ++passes;
+  const int passes = limit_bins_to_fixpoint(p, tree, 3.0, starting, is_starting, 2, bin, wake);
   EXPECT_GE(passes, 2);  // the deep bin propagates through the starters: 6 next to it, then 4, 2
   const double reach = 3.0 * 1.2;  // support x h in lattice spacings
   for (int i = 29; i < 32; ++i) EXPECT_EQ(bin[i], 6) << i;
@@ -63,4 +62,35 @@ TEST(TimestepLimiter, WakeUpGivesTheStateOfTheShorterStep) {
   EXPECT_NEAR(p.vel[0][0], v_half, 1e-15);
   EXPECT_NEAR(p.pos[0][0], 0.375 * v_half, 1e-15);
   EXPECT_NEAR(p.u[0], 1.0 + 0.25 * 3.0, 1e-15);
+}
+
+TEST(TimestepLimiter, WorklistReachesTheFixedPointOfFullPasses) {
+  // Random bins on a 2D lattice, half the particles starting: re-checking only the neighbours of
+  // changed particles gives the bins and wake-ups of repeating full passes until nothing changes.
+  ParticleSet<2> p;
+  Box<2> box;
+  box.periodic = {true, true};
+  test_util::fill_lattice(p, box, 24, 1.0, 1.2, 1.0);
+  NeighbourTree<2> tree;
+  tree.build(p.pos, p.h, box);
+  const int n = static_cast<int>(p.size());
+  std::vector<int> bin(n);
+  std::vector<char> is_starting(n, 0);
+  std::vector<int> starting;
+  for (int i = 0; i < n; ++i) {
+    bin[i] = (i * 7919) % 13 == 0 ? 9 : (i * 31) % 3;
+    if ((i * 104729) % 2 == 0) {
+      is_starting[i] = 1;
+      starting.push_back(i);
+    }
+  }
+  std::vector<int> bin_full = bin, bin_list = bin, wake_full, wake_list;
+  int full_passes = 0;
+  while (!limit_bins(p, tree, 2.0, starting, is_starting, 1, bin_full, wake_full).empty()) ++full_passes;
+  const int passes = limit_bins_to_fixpoint(p, tree, 2.0, starting, is_starting, 1, bin_list, wake_list);
+  EXPECT_GE(full_passes, 2);  // the case propagates
+  EXPECT_EQ(passes, full_passes);
+  EXPECT_EQ(bin_list, bin_full);
+  EXPECT_EQ(wake_list, wake_full);
+  EXPECT_NE(bin_list, bin);
 }
