@@ -146,6 +146,9 @@ double Simulation<D>::global_step(double dt_limit) {
 // neighbours, waking sleepers) and (3) their opening half kick; (4) every particle drifts to the
 // next sync point; (5) density and forces for the particles whose step ends there, with the
 // others' velocities and energies predicted to that time; (6) their closing half kick.
+// The tree is built once per block, at its last substep where every particle is active (as a
+// global step builds once), and refitted in between, so a substep's cost follows its active
+// particles apart from streaming O(N) passes (drift, prediction, refit).
 
 template <int D>
 std::vector<int> Simulation<D>::synchronised_particles() const {
