@@ -63,6 +63,7 @@ class Simulation {
   struct SubstepRecord {
     long active;
     double seconds;
+    std::map<std::string, double> stages;  // the substep's share of timers.seconds
   };
   bool record_substeps = false;
   std::vector<SubstepRecord> substep_log;
@@ -85,6 +86,11 @@ class Simulation {
   std::vector<int> synchronised_particles() const;
   // Per-particle bins and step ticks (individual timesteps), indexed like the particles.
   const TimestepState& timestep_state() const { return ts_; }
+  // Restart with individual timesteps: the per-particle state the next block depends on beyond
+  // the particle fields (each criterion dt, which sets the block length and the bins, and the
+  // last block's bins, which place new APR particles), as written in the snapshot. Without it a
+  // restart would recompute the criteria from the kicked velocities and differ in the last bits.
+  void restore_timestep_state(std::vector<double> dt_wanted, std::vector<std::int8_t> bin);
   // Particles per bin (index = bin) and the deepest bin in use.
   std::vector<long> bin_counts() const;
 
@@ -113,7 +119,9 @@ class Simulation {
   double tick_ = 0.0;      // seconds per tick in the current block
   double block_t0_ = 0.0;  // time at the start of the current block
   double moved_since_build_ = 0.0;  // bound on any particle's displacement since the last build
-  double h_min_at_build_ = 0.0;
+  double h_min_block_ = 0.0;        // smallest h at the start of the current block
+  // A mid-block substep rebuilds a loosened tree only with at least 1/kRebuildShare active.
+  static constexpr std::size_t kRebuildShare = 8;
 
   void derivatives(double dt_switch);
   double global_step(double dt_limit);
