@@ -39,6 +39,11 @@ struct AprConfig {
   double split_nn_factor = 0.35;
   // Neighbours searched within this many h for the spin redistribution.
   double spin_radius_h = 2.0;
+  // A pair found by the merge tree is merged only if its two particles are closer than
+  // merge_radius_h times the smaller h. With individual timesteps only the synchronised particles
+  // are candidates, and two-per-leaf pairing of a sparse set can pick particles far apart, whose
+  // centre of mass may sit on another particle (a 1D derefine run then collapsed h to 1e-13).
+  double merge_radius_h = 1.5;
   // Relaxation of new children only (apr_relax.hpp): `relax_iterations` shifting steps
   // dx = -relax_factor h^2 grad(rho)/rho (Lind et al. 2012), applied to the pair's separation only,
   // so each pair keeps its centre of mass (momentum and angular momentum are untouched). 0: off.
@@ -64,6 +69,7 @@ struct AprConfig {
     if (relax_iterations < 0) fail("relax_iterations", "must be >= 0");
     if (!(relax_factor >= 0.0 && relax_factor <= 1.0)) fail("relax_factor", "must be in [0, 1]");
     if (!(spin_radius_h > 0.0)) fail("spin_radius_h", "must be > 0");
+    if (!(merge_radius_h > 0.0)) fail("merge_radius_h", "must be > 0");
     const double half = 0.5 * box.min_periodic_length();
     for (std::size_t r = 0; r < regions.size(); ++r) {
       const auto& g = regions[r];

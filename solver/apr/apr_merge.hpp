@@ -131,6 +131,10 @@ void merge_particles(ParticleSet<D>& p, const Box<D>& box, const AprZones<D>& zo
     if (idx.size() < 2) continue;
     for (const auto& pr : merge_pairs(p, std::move(idx))) {
       const int a = pr[0], b = pr[1];
+      if (box.separation(p.pos[a], p.pos[b]).norm() > cfg.merge_radius_h * std::min(p.h[a], p.h[b])) {
+        ++ledger.deferred;  // not neighbours: wait for a pairing of adjacent particles
+        continue;
+      }
       auto s = detail::merged_state(p, box, a, b, cfg.energy_conserving_merge && !cfg.defects.apr_merge_no_energy_fix);
       if (zones.target(s.x, cfg.buffer) >= level) continue;
       if (spin_exact) {

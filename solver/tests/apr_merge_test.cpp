@@ -206,3 +206,26 @@ TEST(AprMerge, TenLevelsMergeBackToTheOriginalCount) {
   EXPECT_LE(rel(b.energy(), a.energy(), a.energy()), 1e-13);
   for (int k = 0; k < 3; ++k) EXPECT_LE(rel(b.momentum[k], a.momentum[k], a.momentum_scale), 1e-14);
 }
+
+// Two level-1 particles far apart (as when only a sparse set of synchronised particles are merge
+// candidates) are not merged onto their centre of mass; close ones are.
+TEST(AprMerge, DistantPairsAreNotMerged) {
+  auto run = [](double separation) {
+    ParticleSet<1> p(true);
+    Box<1> box;
+    box.periodic = {true};
+    for (double x : {0.5 - 0.5 * separation, 0.5 + 0.5 * separation}) {
+      p.append(Vec<1>(x), Vec<1>::Zero(), 0.01, 0.02, 1.0);
+      p.level.back() = 1;
+    }
+    AprConfig<1> cfg;  // no region: every level-1 particle belongs at level 0
+    cfg.max_level = 1;
+    std::vector<char> candidate(p.size(), 1), drop(p.size(), 0);
+    AprLedger ledger;
+    const std::vector<Vec<1>> centres;
+    merge_particles(p, box, AprZones<1>(cfg, box, centres), cfg, candidate, drop, ledger);
+    return std::make_pair(ledger.merges, ledger.deferred);
+  };
+  EXPECT_EQ(run(0.02), std::make_pair(1L, 0L));  // 1 h apart: neighbours
+  EXPECT_EQ(run(0.2), std::make_pair(0L, 1L));   // 10 h apart
+}
