@@ -47,9 +47,15 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& remedies() 
 }
 
 std::vector<RunSpec> runs(Tier t) {
-  std::vector<RunSpec> v{run("d1_l1_refine", 1, 64, 1, "refine", 5.0), run("d1_l3_refine", 1, 32, 3, "refine", 5.0),
+  // Runs with round-off conservation checks (com_*) take global steps; the rest the default
+  // individual steps, and d1_l1_refine_its repeats d1_l1_refine with them.
+  const std::vector<std::string> global{"individual_timesteps=false"};
+  std::vector<RunSpec> v{run("d1_l1_refine", 1, 64, 1, "refine", 5.0, "apr", global),
+                         run("d1_l1_refine_its", 1, 64, 1, "refine", 5.0, "apr_individual"),
+                         run("d1_l3_refine", 1, 32, 3, "refine", 5.0),
                          run("d1_l1_derefine", 1, 128, 1, "derefine", 5.0),
-                         run("d2_l1_refine", 2, 24, 1, "refine", 1.0), run("d3_l1_refine", 3, 10, 1, "refine", 0.3)};
+                         run("d2_l1_refine", 2, 24, 1, "refine", 1.0),
+                         run("d3_l1_refine", 3, 10, 1, "refine", 0.3, "apr", global)};
   if (t == Tier::smoke) return v;
   v.push_back(run("d2_l1_derefine", 2, 32, 1, "derefine", 5.0));
   v.push_back(run("d2_l3_refine", 2, 24, 3, "refine", 2.0));
@@ -94,6 +100,15 @@ APRSPH_PROBLEM(apr_static_box) {
       {"blip_max_d2", "blip_max", "d2_l1_refine", CheckKind::below, 0.065, 0.0, st,
        "2D disc zone: measured 5.01% (14.0% with mass-based h; without the merge buffer 2118%: hovering "
        "children merged back); bound 1.3x; an asymmetric split gives 12.8%",
+       {asym}},
+      {"blip_max_its_d1", "blip_max", "d1_l1_refine_its", CheckKind::below, 0.085, 0.0, st,
+       "the 1D box with individual timesteps (the problem's default): measured 6.70% against 6.56% with global "
+       "steps; the same bound as blip_max_d1",
+       {asym}},
+      {"momentum_its_d1", "momentum_drift", "d1_l1_refine_its", CheckKind::conservation_bound, 1e-11, 0.0, st,
+       "individual timesteps do not conserve momentum to round-off (pair forces are kicked over different step "
+       "lengths): measured 8.7e-13 here, bound 11x, stated rather than round-off; an asymmetric split gives "
+       "4.4e-4",
        {asym}},
       {"blip_rms_d1", "blip_rms", "d1_l1_refine", CheckKind::below, 0.05, 0.0, st,
        "rms |drho/rho| in the band: measured 4.0% (5.6% with mass-based h; the paper's ~5% blip); bound "

@@ -21,6 +21,9 @@ inline void declare_gas_box(ParamSet& p) {
   p.set_default("h_tolerance", 1e-10);
   p.set_default("n_snapshots", 0L);
   p.set_default("alpha_min", 0.0);
+  // The refined zone holds the shortest steps, so the rest of the box steps at its own pace (issue
+  // 7). Runs whose checks compare against round-off conservation set it back to global steps.
+  p.set_default("individual_timesteps", true);
 }
 
 template <int D>
