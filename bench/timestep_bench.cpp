@@ -91,6 +91,11 @@ Cost global_step_cost(int n, double frac, int steps) {
 int main(int argc, char** argv) {
   const int n = argc > 1 ? std::atoi(argv[1]) : 46;
   const int blocks = argc > 2 ? std::atoi(argv[2]) : 2;
+  if (n < 8 || blocks < 1) {
+    std::fprintf(stderr, "usage: aprsph-bench-timestep [n_per_side >= 8, default 46] [blocks >= 1, default 2] "
+                         "[sections: any of substep,deep,speedup]\n");
+    return 2;
+  }
   const std::string sections = argc > 3 ? argv[3] : "substep,deep,speedup";
   auto wanted = [&](const char* name) { return sections.find(name) != std::string::npos; };
   const long total = static_cast<long>(n) * n * n;
