@@ -180,7 +180,9 @@ RunSpec phantom(const std::string& kernel, double h_fact) {
 
 // The APR comparison at coarse spacing nx: uniform coarse (nx), uniform fine (2 nx) and APR
 // (nx, one level in the zone), variants named so that the report's error-against-run-time plots
-// show the three side by side.
+// show them side by side, plus APR with individual timesteps (1D at 256: 22% fewer updates than
+// the global APR run but no wall-time gain at this size, and the contact blip doubles to 2.3%, so
+// global steps stay the tube's default).
 std::vector<RunSpec> apr_comparison(long dim, long nx) {
   const std::string d = "d" + std::to_string(dim) + "_";
   RunSpec coarse = run(d + "coarse_n" + std::to_string(nx), dim, nx);
@@ -188,7 +190,11 @@ std::vector<RunSpec> apr_comparison(long dim, long nx) {
   RunSpec apr = run(d + "apr_n" + std::to_string(nx), dim, nx);
   coarse.variant = "uniform_coarse", fine.variant = "uniform_fine", apr.variant = "apr";
   apr.overrides.push_back("apr.levels=1");
-  return {coarse, fine, apr};
+  RunSpec apr_its = apr;
+  apr_its.label += "_its";
+  apr_its.variant = "apr_individual";
+  apr_its.overrides.push_back("individual_timesteps=true");
+  return {coarse, fine, apr, apr_its};
 }
 
 std::vector<RunSpec> uniform_runs(Tier t) {

@@ -6,60 +6,17 @@
 #include <string>
 #include <vector>
 
+#include "solver/driver/conserved.hpp"
 #include "solver/particles/particle_set.hpp"
 
 namespace aprsph {
 
-// Neumaier's compensated sum (Z. Angew. Math. Mech. 54, 39, 1974): the total of N terms is good
-// to ~1 ulp instead of ~N ulp, so a ledger difference measures the update, not the summation.
-struct CompensatedSum {
-  double s = 0.0, c = 0.0;
-  void add(double x) {
-    const double t = s + x;
-    c += std::abs(s) >= std::abs(x) ? (s - t) + x : (x - t) + s;
-    s = t;
-  }
-  double value() const { return s + c; }
-};
-
-struct AprTotals {
-  double mass = 0.0;
-  std::array<double, 3> momentum{};
-  std::array<double, 3> angular_momentum{};  // about the origin
-  double kinetic = 0.0;
-  double thermal = 0.0;
-  double momentum_scale = 0.0;  // sum m |v|
-  double angular_scale = 0.0;   // sum m |x| |v|
-  double energy() const { return kinetic + thermal; }
-};
+// Totals before and after an update: the compensated global totals of the driver.
+using AprTotals = Conserved;
 
 template <int D>
 AprTotals apr_totals(const ParticleSet<D>& p) {
-  CompensatedSum m, px[3], lx[3], ek, eu, ps, ls;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const double mi = p.mass[i];
-    const auto& x = p.pos[i];
-    const auto& v = p.vel[i];
-    m.add(mi);
-    for (int k = 0; k < D; ++k) px[k].add(mi * v[k]);
-    if constexpr (D >= 2) lx[2].add(mi * (x[0] * v[1] - x[1] * v[0]));
-    if constexpr (D == 3) {
-      lx[0].add(mi * (x[1] * v[2] - x[2] * v[1]));
-      lx[1].add(mi * (x[2] * v[0] - x[0] * v[2]));
-    }
-    ek.add(0.5 * mi * v.squaredNorm());
-    eu.add(mi * p.u[i]);
-    ps.add(mi * v.norm());
-    ls.add(mi * x.norm() * v.norm());
-  }
-  AprTotals t;
-  t.mass = m.value();
-  for (int k = 0; k < 3; ++k) t.momentum[k] = px[k].value(), t.angular_momentum[k] = lx[k].value();
-  t.kinetic = ek.value();
-  t.thermal = eu.value();
-  t.momentum_scale = ps.value();
-  t.angular_scale = ls.value();
-  return t;
+  return conserved_totals(p);
 }
 
 struct AprLedger {
