@@ -106,11 +106,11 @@ double Simulation<D>::global_step(double dt_limit) {
   ts_.resize(p.size());
   const bool changed = apply_modules();  // modules may also lower dt_next (e.g. a lockstep twin)
   double dt = follow_dt_limit && std::isfinite(dt_limit) ? dt_limit : std::min(dt_next, dt_limit);
-  if (changed && !follow_dt_limit)  // new particles (APR children: h smaller by 2^(1/d) per level) bound the step
+  if (changed)  // new particles (APR children: h smaller by 2^(1/d) per level) bound the step
     for (std::size_t i = 0; i < p.size(); ++i)
       if (ts_.bin[i] < 0) {
         ts_.bin[i] = 0;
-        dt = std::min(dt, ts_.dt_wanted[i]);
+        if (!follow_dt_limit) dt = std::min(dt, ts_.dt_wanted[i]);
       }
   const std::size_t n = p.size();
   const bool evolve_u = hydro.eos.evolves_u();
