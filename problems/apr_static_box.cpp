@@ -38,6 +38,9 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& remedies() 
       {"buffer_sep050", {}},  // the default: number-density h
       {"plain_numberh", {"apr.split_h_factor=0.2", "apr.split_nn_factor=0.35", "apr.buffer=0"}},
       {"buffer_sep035", {"apr.split_h_factor=1", "apr.split_nn_factor=0.35"}},
+      {"ramp4_massh", {"apr.h_ramp=4", "number_density_h=false"}},
+      {"ramp8_massh", {"apr.h_ramp=8", "number_density_h=false"}},
+      {"ramp8_numberh", {"apr.h_ramp=8"}},
       {"buffer_sep050_relax5", {"apr.relax_iterations=5"}},
       {"buffer_sep050_relax20", {"apr.relax_iterations=20"}},
       {"buffer_sep050_wendland2", {"kernel=wendland2", "h_fact=1.3"}},

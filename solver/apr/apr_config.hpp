@@ -44,6 +44,10 @@ struct AprConfig {
   // are candidates, and two-per-leaf pairing of a sparse set can pick particles far apart, whose
   // centre of mass may sit on another particle (a 1D derefine run then collapsed h to 1e-13).
   double merge_radius_h = 1.5;
+  // h ramp: a particle within h_ramp coarse smoothing lengths inside its zone boundary takes a
+  // larger h, up to that of the next coarser level at the boundary (smoothstep in depth), so its
+  // kernel samples the coarse particles beyond as well as they sample it. 0: off.
+  double h_ramp = 0.0;
   // Relaxation of new children only (apr_relax.hpp): `relax_iterations` shifting steps
   // dx = -relax_factor h^2 grad(rho)/rho (Lind et al. 2012), applied to the pair's separation only,
   // so each pair keeps its centre of mass (momentum and angular momentum are untouched). 0: off.
@@ -70,6 +74,7 @@ struct AprConfig {
     if (!(relax_factor >= 0.0 && relax_factor <= 1.0)) fail("relax_factor", "must be in [0, 1]");
     if (!(spin_radius_h > 0.0)) fail("spin_radius_h", "must be > 0");
     if (!(merge_radius_h > 0.0)) fail("merge_radius_h", "must be > 0");
+    if (!(h_ramp >= 0.0)) fail("h_ramp", "must be >= 0");
     const double half = 0.5 * box.min_periodic_length();
     for (std::size_t r = 0; r < regions.size(); ++r) {
       const auto& g = regions[r];

@@ -5,6 +5,9 @@
 #include "solver/apr/apr_relax.hpp"
 #include "solver/apr/apr_split.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace aprsph {
 
 template <int D>
@@ -16,6 +19,37 @@ std::vector<long> count_levels(const ParticleSet<D>& p, int max_level) {
   }
   for (const auto l : p.level) n[std::clamp<int>(l, 0, max_level)] += 1;
   return n;
+}
+
+// The h ramp (AprConfig::h_ramp): h_scale = 1 + S(depth / w), S the smoothstep from 1 at the zone
+// boundary to 0 at depth w = h_ramp h 2^(1/d), so the h constraint sees twice the mass at the
+// boundary (the next coarser level's h) and the particle's own deeper in. The depth comes from
+// bisection on the zone test with boundaries moved towards the fine side.
+template <int D>
+void set_h_scale(ParticleSet<D>& p, const AprZones<D>& zones, const AprConfig<D>& cfg) {
+  if (!(cfg.h_ramp > 0.0)) return;
+  auto one = [&](std::size_t i) {
+    const int level = p.level[i];
+    const double w = cfg.h_ramp * p.h[i] * std::pow(2.0, 1.0 / D);
+    double s = 1.0;
+    if (zones.target(p.pos[i], -w) < level) {
+      double lo = 0.0, hi = w;  // depth in [lo, hi)
+      if (zones.target(p.pos[i]) < level) {
+        hi = 0.0;
+      } else {
+        for (int it = 0; it < 12; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          (zones.target(p.pos[i], -mid) >= level ? lo : hi) = mid;
+        }
+      }
+      const double t = std::clamp(0.5 * (lo + hi) / w, 0.0, 1.0);
+      s = 1.0 + (1.0 - t * t * (3.0 - 2.0 * t));
+    }
+    p.h_scale[i] = s;
+  };
+  // Every particle (a sleeping one's scale is read at its next density solve): the merge has
+  // renumbered the particles, so the active list no longer applies.
+  for (std::size_t i = 0; i < p.size(); ++i) one(i);
 }
 
 template <int D>
@@ -48,6 +82,7 @@ AprLedger apr_update(ParticleSet<D>& p, const Box<D>& box, AprConfig<D>& cfg, do
   merge_particles(p, box, zones, cfg, is_candidate, drop, ledger);
   if (ledger.merges > 0) p.remove_if(drop);
 
+  set_h_scale(p, zones, cfg);
   ledger.set_change(before, apr_totals(p));
   ledger.n_level = count_levels(p, cfg.max_level);
   return ledger;

@@ -145,6 +145,7 @@ DensityStats compute_density(ParticleSet<D>& p, const NeighbourTree<D>& tree, co
     if (use_cells) tree.group_by_cell(active, kCellSize, cell_nodes, offsets, members);
     const int n_groups = use_cells ? static_cast<int>(cell_nodes.size()) : n_active;
     const bool number = cfg.number_density_h;
+    const bool with_scale = p.h_scale.size() == p.size();
     if (number) p.enable_number_density();
     std::string failure;
 #pragma omp parallel if (n_active > kParallelThreshold)
@@ -158,6 +159,8 @@ DensityStats compute_density(ParticleSet<D>& p, const NeighbourTree<D>& tree, co
       // stays within it (cache_radius), else from a tree gather.
       auto solve = [&](int i, CellCache<D>* cc, double cache_radius) {
         const double m = p.mass[i];
+        // A per-particle constant on the h constraint (APR's h ramp): rho h^d = scale m h_fact^d.
+        const double scale = with_scale ? p.h_scale[i] : 1.0;
         double h = p.h[i];
         double search = kSearchFactor * K::kSupport * h;
         auto find = [&] {
@@ -177,7 +180,7 @@ DensityStats compute_density(ParticleSet<D>& p, const NeighbourTree<D>& tree, co
           ++local.iterations;
           // The root of f(h) = sum - target(h): rho against h_fact^d m / h^d, or n against h_fact^d / h^d.
           sums = number ? detail::density_sums<K, D, true>(cand, h) : detail::density_sums<K, D>(cand, h);
-          const double target = density_from_h<D>(number ? 1.0 : m, h, cfg.h_fact);
+          const double target = density_from_h<D>((number ? 1.0 : m) * scale, h, cfg.h_fact);
           const double f = (number ? sums.n : sums.rho) - target;
           const double fp = (number ? sums.dn_dh : sums.drho_dh) + D * target / h;
           if (f < 0) hlo = std::max(hlo, h); else hhi = std::min(hhi, h);
@@ -211,7 +214,7 @@ DensityStats compute_density(ParticleSet<D>& p, const NeighbourTree<D>& tree, co
           // Hopkins 2013 sec. 2 with x~ = 1 (h from n) and x = m (rho the mass sum):
           // d rho_i/dx = sum_j (m_j + psi_i) grad W_ij(h_i), psi_i = -(h_i/(d n_i Omega_n,i)) d rho_i/dh,
           // Omega_n,i = 1 + (h_i/(d n_i)) dn_i/dh. Equal masses give m_j + psi_i = m/Omega_i (grad-h).
-          const double n = density_from_h<D>(1.0, h, cfg.h_fact);
+          const double n = density_from_h<D>(scale, h, cfg.h_fact);
           const double omega_n = 1.0 + h / (D * n) * sums.dn_dh;
           const double psi = -h / (D * n * omega_n) * sums.drho_dh;
           p.rho[i] = sums.rho;
@@ -221,7 +224,7 @@ DensityStats compute_density(ParticleSet<D>& p, const NeighbourTree<D>& tree, co
           p.divv[i] = -(sums.divv_raw + psi * sums.divv_n_raw) / sums.rho;
           return;
         }
-        const double rho = density_from_h<D>(m, h, cfg.h_fact);
+        const double rho = density_from_h<D>(m * scale, h, cfg.h_fact);
         const double omega = 1.0 + h / (D * rho) * sums.drho_dh;
         p.rho[i] = rho;
         p.omega[i] = omega;

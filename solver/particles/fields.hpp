@@ -41,6 +41,7 @@ struct FieldInfo {
   X(omega, double, false, "GradH", "1", Role::derived, Module::core)                           \
   X(level, std::int8_t, false, "RefinementLevel", "1", Role::state, Module::apr)               \
   X(parent_id, std::uint64_t, false, "ParentIDs", "1", Role::state, Module::apr)               \
+  X(h_scale, double, false, "SmoothingScale", "1", Role::state, Module::apr)                  \
   X(psi, double, false, "GradHMass", "mass", Role::derived, Module::number_density)
 
 }  // namespace aprsph

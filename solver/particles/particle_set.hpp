@@ -45,6 +45,7 @@ class ParticleSet {
     apr_enabled_ = true;
     level.assign(size(), 0);
     parent_id.assign(size(), 0);
+    h_scale.assign(size(), 1.0);
   }
   bool number_density_enabled() const { return number_density_enabled_; }
   void enable_number_density() {

@@ -83,3 +83,37 @@ TEST(AprUpdate, ActiveListRestrictsSplitting) {
   for (std::size_t i = 0; i < 100; ++i)
     EXPECT_EQ(p.level[i], (i == 3 || i == 17 || i == 42) ? 1 : 0);
 }
+
+// The h ramp: a fine particle at the zone boundary gets h_scale 2 (the coarse level's h), one deeper
+// than the ramp width gets 1, coarse particles 1; in between it falls monotonically with depth.
+TEST(AprUpdate, HRampScalesWithDepthInsideTheZone) {
+  Box<1> box;
+  box.periodic = {true};
+  ParticleSet<1> p;
+  test_util::fill_lattice(p, box, 256, 1.0, 1.0, 1.0);
+  AprConfig<1> cfg;
+  AprRegion<1> r;
+  r.centre = Vec<1>(0.5);
+  r.inner_radius = 0.25;
+  cfg.regions.push_back(r);
+  cfg.split_nn_factor = 0.5;
+  cfg.split_h_factor = 1.0;
+  cfg.h_ramp = 4.0;
+  apr_update(p, box, cfg, 0.0);
+  const double w = 4.0 * (1.0 / 256) * 2.0;  // ramp width: 4 coarse h, coarse h = 2 child h
+  double last = 3.0;
+  std::vector<std::pair<double, double>> inside;  // (depth, scale) of the fine particles
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double depth = 0.25 - std::abs(p.pos[i][0] - 0.5);
+    if (p.level[i] == 0) EXPECT_EQ(p.h_scale[i], 1.0);
+    else inside.emplace_back(depth, p.h_scale[i]);
+  }
+  std::sort(inside.begin(), inside.end());
+  ASSERT_FALSE(inside.empty());
+  EXPECT_GT(inside.front().second, 1.9);  // within half a child spacing of the boundary
+  for (const auto& [depth, s] : inside) {
+    EXPECT_LE(s, last + 1e-12);
+    last = s;
+    if (depth > w * 1.01) EXPECT_EQ(s, 1.0);
+  }
+}

@@ -36,6 +36,8 @@ inline void declare_apr_params(ParamSet& p, long levels = 0, double radius = 0.2
             P::greater_than(0.0));
   p.declare("apr.split_nn_factor", 0.5, "see apr.split_h_factor", P::in_range(1e-6, 0.5));
   p.declare("apr.energy_merge", true, "merge puts mu/2 |dv|^2 into heat (energy conserving)");
+  p.declare("apr.h_ramp", 0.0, "h ramp width inside a zone boundary, in coarse smoothing lengths (0: off)",
+            P::at_least(0.0));
   p.declare("apr.relax_iterations", 0L, "shifting iterations applied to new children only (0: none)",
             P::in_range(0, 50));
   p.declare("apr.relax_factor", 0.1, "shift per iteration, dx = -relax_factor h^2 grad(rho)/rho",
@@ -71,6 +73,7 @@ AprConfig<D> apr_config_from(const ParamSet& p, const Box<D>& box) {
   c.split_nn_factor = p.real("apr.split_nn_factor");
   c.energy_conserving_merge = p.boolean("apr.energy_merge");
   c.relax_iterations = static_cast<int>(p.integer("apr.relax_iterations"));
+  c.h_ramp = p.real("apr.h_ramp");
   c.relax_factor = p.real("apr.relax_factor");
   return c;
 }
