@@ -18,9 +18,10 @@ struct HydroConfig {
   // Smoothing lengths from the particle number density n_i = sum_j W(r_ij, h_i) rather than from
   // rho_i/m_i, with the density still the mass-weighted sum (Hopkins 2013, MNRAS 428, 2840, sec. 2:
   // the h-determining weight x~ = 1, the volume weight x = m). With unequal masses (APR) h then
-  // varies smoothly across a mass jump instead of jumping with m^(1/d), which removes the
+  // varies smoothly across a mass jump instead of jumping with m^(1/d), which reduces the
   // scatter-versus-gather pressure imbalance behind the density blip at a refinement boundary.
-  // Identical to the mass-based h for equal masses. Needs the per-particle psi field (APR module).
+  // Identical to the mass-based h for equal masses. Adds the per-particle field psi (allocated
+  // by the first density pass: Module::number_density).
   bool number_density_h = false;
   double h_tolerance = 1e-6;  // relative convergence of the h-rho iteration (Phantom: 1e-4)
   Eos eos;
