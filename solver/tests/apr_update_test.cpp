@@ -105,8 +105,11 @@ TEST(AprUpdate, HRampScalesWithDepthInsideTheZone) {
   std::vector<std::pair<double, double>> inside;  // (depth, scale) of the fine particles
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double depth = 0.25 - std::abs(p.pos[i][0] - 0.5);
-    if (p.level[i] == 0) EXPECT_EQ(p.h_scale[i], 1.0);
-    else inside.emplace_back(depth, p.h_scale[i]);
+    if (p.level[i] == 0) {
+      EXPECT_EQ(p.h_scale[i], 1.0);
+    } else {
+      inside.emplace_back(depth, p.h_scale[i]);
+    }
   }
   std::sort(inside.begin(), inside.end());
   ASSERT_FALSE(inside.empty());
@@ -114,6 +117,8 @@ TEST(AprUpdate, HRampScalesWithDepthInsideTheZone) {
   for (const auto& [depth, s] : inside) {
     EXPECT_LE(s, last + 1e-12);
     last = s;
-    if (depth > w * 1.01) EXPECT_EQ(s, 1.0);
+    if (depth > w * 1.01) {
+      EXPECT_EQ(s, 1.0);
+    }
   }
 }
