@@ -49,10 +49,11 @@ struct Candidates {
     vr.clear();
     for (const auto& n : nb) {
       const double rr = std::sqrt(n.r2);
+      const double vdx = (vel[i] - vel[n.j]).dot(n.dx);
       r.push_back(rr);
       m.push_back(p.mass[n.j]);
-      mvr.push_back(rr > 0.0 ? p.mass[n.j] * (vel[i] - vel[n.j]).dot(n.dx) / rr : 0.0);
-      if (with_vr) vr.push_back(rr > 0.0 ? (vel[i] - vel[n.j]).dot(n.dx) / rr : 0.0);
+      mvr.push_back(rr > 0.0 ? p.mass[n.j] * vdx / rr : 0.0);
+      if (with_vr) vr.push_back(rr > 0.0 ? vdx / rr : 0.0);
     }
   }
   // The same from a cell cache: the entries within `search` of particle i, in cache order.
@@ -77,8 +78,9 @@ struct Candidates {
       const double rr = std::sqrt(c.r2[k]);
       r[a] = rr;
       m[a] = p.mass[j];
-      mvr[a] = rr > 0.0 ? p.mass[j] * (vi - vel[j]).dot(dx) / rr : 0.0;
-      if (with_vr) vr[a] = rr > 0.0 ? (vi - vel[j]).dot(dx) / rr : 0.0;
+      const double vdx = (vi - vel[j]).dot(dx);
+      mvr[a] = rr > 0.0 ? p.mass[j] * vdx / rr : 0.0;
+      if (with_vr) vr[a] = rr > 0.0 ? vdx / rr : 0.0;
     }
   }
   std::vector<int> sel;
