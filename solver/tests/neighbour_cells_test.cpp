@@ -76,28 +76,13 @@ void compare_cells(const std::vector<Vec<D>>& pos, const std::vector<double>& h,
 
 template <int D>
 void run_cell_cases(bool periodic) {
-  std::mt19937_64 rng(4242);
-  Box<D> box;
-  for (int k = 0; k < D; ++k) box.periodic[k] = periodic;
-  const int n = D == 1 ? 400 : D == 2 ? 1500 : 3000;
-  const double h0 = 0.6 * std::pow(1.0 / n, 1.0 / D);
-  std::uniform_real_distribution<double> u(0, 1);
-  std::vector<Vec<D>> pos;
-  std::vector<double> h;
-  for (int i = 0; i < n; ++i) {
-    pos.push_back(test_util::random_point(rng, box));
-    h.push_back(h0);
-  }
-  for (int cs : {12, 40}) compare_cells(pos, h, box, cs);
-  for (double factor : {2.0, 16.0}) {
-    for (int i = 0; i < n; ++i) h[i] = u(rng) < 0.5 ? h0 : std::min(h0 * factor, 0.2);
-    compare_cells(pos, h, box, 12);
-  }
-  for (int i = 0; i < n / 2; ++i) {
-    for (int k = 0; k < D; ++k) pos[i][k] = std::fmod(0.98 + 0.05 * u(rng), 1.0);
-    h[i] = 0.1 * h0;
-  }
-  compare_cells(pos, h, box, 12);
+  test_util::neighbour_scenes<D>(4242, periodic, [](const auto& pos, const auto& h, const Box<D>& box, bool first) {
+    if (first) {
+      for (int cs : {12, 40}) compare_cells(pos, h, box, cs);
+    } else {
+      compare_cells(pos, h, box, 12);
+    }
+  });
 }
 
 // A random gas with factor-2 masses and mixed h, run through density and forces with and without

@@ -33,31 +33,8 @@ void compare(const std::vector<Vec<D>>& pos, const std::vector<double>& h, const
 
 template <int D>
 void run_cases(bool periodic) {
-  std::mt19937_64 rng(12345);
-  Box<D> box;
-  for (int k = 0; k < D; ++k) box.periodic[k] = periodic;
-  const int n = D == 1 ? 400 : D == 2 ? 1500 : 3000;
-  const double h0 = 0.6 * std::pow(1.0 / n, 1.0 / D);
-  std::uniform_real_distribution<double> u(0, 1);
-  // Random, uniform h.
-  std::vector<Vec<D>> pos;
-  std::vector<double> h;
-  for (int i = 0; i < n; ++i) {
-    pos.push_back(test_util::random_point(rng, box));
-    h.push_back(h0);
-  }
-  compare(pos, h, box);
-  // Mixed h by a factor 2 and a factor 16.
-  for (double factor : {2.0, 16.0}) {
-    for (int i = 0; i < n; ++i) h[i] = u(rng) < 0.5 ? h0 : std::min(h0 * factor, 0.2);
-    compare(pos, h, box);
-  }
-  // Clustered: half the particles in a small clump near a corner (across the periodic edge).
-  for (int i = 0; i < n / 2; ++i) {
-    for (int k = 0; k < D; ++k) pos[i][k] = std::fmod(0.98 + 0.05 * u(rng), 1.0);
-    h[i] = 0.1 * h0;
-  }
-  compare(pos, h, box);
+  test_util::neighbour_scenes<D>(12345, periodic,
+                                 [](const auto& pos, const auto& h, const Box<D>& box, bool) { compare(pos, h, box); });
 }
 
 }  // namespace
