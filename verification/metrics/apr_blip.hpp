@@ -12,13 +12,21 @@
 
 namespace aprsph::verification {
 
-// Distance of x to the nearest of the spherical boundaries `radii` about c (periodic separation).
+// Signed distance r - R of x to the nearest of the spherical boundaries `radii` about c (periodic
+// separation): negative inside that boundary, infinite without boundaries.
+template <int D>
+double signed_boundary_distance(const Box<D>& box, const Vec<D>& x, const Vec<D>& c,
+                                const std::vector<double>& radii) {
+  const double r = box.separation(x, c).norm();
+  double s = std::numeric_limits<double>::infinity();
+  for (double R : radii)
+    if (std::abs(r - R) < std::abs(s)) s = r - R;
+  return s;
+}
+
 template <int D>
 double boundary_distance(const Box<D>& box, const Vec<D>& x, const Vec<D>& c, const std::vector<double>& radii) {
-  const double r = box.separation(x, c).norm();
-  double d = std::numeric_limits<double>::infinity();
-  for (double R : radii) d = std::min(d, std::abs(r - R));
-  return d;
+  return std::abs(signed_boundary_distance(box, x, c, radii));
 }
 
 // Expected density at a position (the reference the blip is measured against).
@@ -55,10 +63,7 @@ Dipole boundary_dipole(const ParticleSet<D>& p, const Box<D>& box, const Vec<D>&
   long n_in = 0, n_out = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (p.fixed[i] || radii.empty()) continue;
-    const double r = box.separation(p.pos[i], c).norm();
-    double s = std::numeric_limits<double>::infinity();  // signed distance to the nearest boundary
-    for (double R : radii)
-      if (std::abs(r - R) < std::abs(s)) s = r - R;
+    const double s = signed_boundary_distance(box, p.pos[i], c, radii);
     if (std::abs(s) > band_h * p.h[i]) continue;
     const double delta = p.rho[i] / ref(p.pos[i], t) - 1.0;
     if (s < 0.0) sum_in += delta, ++n_in;
