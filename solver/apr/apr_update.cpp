@@ -24,13 +24,15 @@ std::vector<long> count_levels(const ParticleSet<D>& p, int max_level) {
 // The h ramp (AprConfig::h_ramp): h_scale = 1 + S(depth / w), S the smoothstep from 1 at the zone
 // boundary to 0 at depth w = h_ramp h 2^(1/d), so the h constraint sees twice the mass at the
 // boundary (the next coarser level's h) and the particle's own deeper in. The depth comes from
-// bisection on the zone test with boundaries moved towards the fine side.
+// bisection on the zone test with boundaries moved towards the fine side. w uses the particle's
+// unscaled h (h / h_scale^(1/d)): with the scaled h, s raised h, which widened the ramp, which
+// raised s again, and a Sod shock entering the ramp kicked the kinetic energy by 0.9% in one step.
 template <int D>
 void set_h_scale(ParticleSet<D>& p, const AprZones<D>& zones, const AprConfig<D>& cfg) {
   if (!(cfg.h_ramp > 0.0)) return;
   auto one = [&](std::size_t i) {
     const int level = p.level[i];
-    const double w = cfg.h_ramp * p.h[i] * std::pow(2.0, 1.0 / D);
+    const double w = cfg.h_ramp * p.h[i] * std::pow(2.0 / p.h_scale[i], 1.0 / D);
     double s = 1.0;
     if (zones.target(p.pos[i], -w) < level) {
       double lo = 0.0, hi = w;  // depth in [lo, hi)
