@@ -56,6 +56,12 @@ std::vector<std::array<int, 2>> merge_pairs(const ParticleSet<D>& p, std::vector
   return pairs;
 }
 
+// A particle's smoothing length without the h ramp's scale (apr_update.cpp, set_h_scale).
+template <int D>
+double unscaled_h(const ParticleSet<D>& p, int i) {
+  return p.h_scale.size() == p.size() ? p.h[i] / std::pow(p.h_scale[i], 1.0 / D) : p.h[i];
+}
+
 namespace detail {
 
 // The merged state of a pair, before it is written.
@@ -87,7 +93,8 @@ MergedPair<D> merged_state(const ParticleSet<D>& p, const Box<D>& box, int a, in
   s.alpha = std::max(p.alpha[a], p.alpha[b]);  // keep the stronger dissipation where flow is unsettled
   s.divv = fa * p.divv[a] + fb * p.divv[b];
   s.rho = fa * p.rho[a] + fb * p.rho[b];
-  s.h = 0.5 * (p.h[a] + p.h[b]) * std::pow(2.0, 1.0 / D);  // inverse of h_child = h 2^(-1/D)
+  // Inverse of h_child = h 2^(-1/D), from the unscaled h of the h ramp (set_h_scale rescales it).
+  s.h = 0.5 * (unscaled_h(p, a) + unscaled_h(p, b)) * std::pow(2.0, 1.0 / D);
   // Internal spin sum_k m_k (x_k - x_c) x (v_k - v_c) = mu (x_a - x_b) x (v_a - v_b).
   s.spin = cross3<D>(Vec<D>(-mu * dx), dv);
   return s;
@@ -131,7 +138,10 @@ void merge_particles(ParticleSet<D>& p, const Box<D>& box, const AprZones<D>& zo
     if (idx.size() < 2) continue;
     for (const auto& pr : merge_pairs(p, std::move(idx))) {
       const int a = pr[0], b = pr[1];
-      if (box.separation(p.pos[a], p.pos[b]).norm() > cfg.merge_radius_h * std::min(p.h[a], p.h[b])) {
+      // The unscaled h: the h ramp gives children near the boundary the coarse h, and 1.5 coarse
+      // h let a 1D Sod run merge two interleaved pairs into particles 0.15 h apart.
+      if (box.separation(p.pos[a], p.pos[b]).norm() >
+          cfg.merge_radius_h * std::min(unscaled_h(p, a), unscaled_h(p, b))) {
         ++ledger.deferred;  // not neighbours: wait for a pairing of adjacent particles
         continue;
       }

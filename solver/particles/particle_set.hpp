@@ -94,6 +94,7 @@ class ParticleSet {
     acc[i].setZero();
     rho[i] = 0.0;
     omega[i] = 1.0;
+    if (apr_enabled_) h_scale[i] = 1.0;  // the h ramp's factor: 1 is no ramp
     return i;
   }
 
