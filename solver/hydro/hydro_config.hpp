@@ -23,6 +23,11 @@ struct HydroConfig {
   // Identical to the mass-based h for equal masses. Adds the per-particle field psi (allocated
   // by the first density pass: Module::number_density).
   bool number_density_h = false;
+  // Thomas & Couchman (1992) gradient in the force and energy equations (kernels::PeakGradient):
+  // both use the same pair terms, so momentum and energy stay conserved exactly; the density sum is
+  // untouched. For APR's h ramp, which gives fine particles up to the coarse h (2 fine spacings
+  // in 1D), where the quintic pairs.
+  bool peak_gradient = false;
   double h_tolerance = 1e-6;  // relative convergence of the h-rho iteration (Phantom: 1e-4)
   Eos eos;
   // Artificial viscosity (Monaghan 1997 signal velocity, Price et al. 2018 eqs. 40-42).

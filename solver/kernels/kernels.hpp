@@ -149,6 +149,34 @@ struct Bound {
   }
 };
 
+// The force gradient of Thomas & Couchman (1992, MNRAS 257, 11): df(q) inside the peak of |df|
+// replaced by the peak value, so a particle closer than the peak still feels the full repulsion and
+// pairs cannot form (the B-splines pair once h exceeds ~1.4 spacings; Dehnen & Aly 2012, sec. 3).
+// The peak q0 solves d^2f/dq^2 = 0 on (0, support), found by bisection on the sign of the second
+// derivative's finite difference, once per kernel and dimension.
+template <class K>
+struct PeakGradient {
+  static double q0() {
+    static const double q = [] {
+      auto d2 = [](double x) { return K::df(x + 1e-7) - K::df(x - 1e-7); };
+      // |df| rises from 0 at q = 0 (df' < 0) to the peak, then falls (df' > 0).
+      double lo = 1e-3, hi = K::kSupport - 1e-3;
+      for (double x = lo; x < hi; x += 1e-3)
+        if (d2(x) > 0.0) {
+          hi = x;
+          break;
+        }
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (d2(mid) < 0.0 ? lo : hi) = mid;
+      }
+      return 0.5 * (lo + hi);
+    }();
+    return q;
+  }
+  static double df(double q) { return q < q0() ? K::df(q0()) : K::df(q); }
+};
+
 inline KernelKind parse_kernel(std::string_view s) {
   if (s == "cubic" || s == "m4") return KernelKind::cubic;
   if (s == "quintic" || s == "m6") return KernelKind::quintic;

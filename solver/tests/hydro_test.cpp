@@ -227,3 +227,51 @@ TEST(NumberDensityH, ConservesMomentumAndEnergyWithMixedMasses) {
   EXPECT_LT(total.norm() / scale, 1e-13);
   EXPECT_LT(std::abs(dedt) / escale, 1e-13);
 }
+
+// ---- Thomas & Couchman force gradient (HydroConfig::peak_gradient) ------------------------------
+
+// The peak of |df| is where d^2f/dq^2 = 0: for the M4 cubic f'' = 1.5 (2 - q) - 6 (1 - q) on
+// q < 1, zero at q = 2/3; for the quintic the root in (0, 1) of (3-q)^3 - 6 (2-q)^3 + 15 (1-q)^3.
+// Inside the peak the modified gradient is constant, outside it is the kernel's own.
+TEST(PeakGradient, PeakWhereTheSecondDerivativeVanishes) {
+  using kernels::PeakGradient;
+  EXPECT_NEAR(PeakGradient<kernels::Cubic>::q0(), 2.0 / 3.0, 1e-6);
+  const double q5 = PeakGradient<kernels::Quintic>::q0();
+  const double g = std::pow(3 - q5, 3) - 6 * std::pow(2 - q5, 3) + 15 * std::pow(1 - q5, 3);
+  EXPECT_NEAR(g, 0.0, 1e-5);
+  EXPECT_GT(q5, 0.7);
+  EXPECT_LT(q5, 0.8);
+  for (double q : {0.01, 0.3, 0.6}) EXPECT_EQ(PeakGradient<kernels::Quintic>::df(q), kernels::Quintic::df(q5));
+  for (double q : {0.9, 1.5, 2.5}) EXPECT_EQ(PeakGradient<kernels::Quintic>::df(q), kernels::Quintic::df(q));
+  // |df| is the largest at the peak: the modified gradient never weakens a repulsion.
+  for (double q = 0.0; q < 3.0; q += 0.01)
+    EXPECT_LE(std::abs(kernels::Quintic::df(q)), std::abs(kernels::Quintic::df(q5)) * (1 + 1e-12));
+}
+
+// The modified gradient enters the force and energy equations through the same pair terms, so
+// momentum and (without dissipation) energy stay conserved to round-off; it changes the forces of
+// a random scene (where pairs closer than 0.76 h exist), so the option is not a no-op.
+TEST(PeakGradient, ConservesMomentumAndEnergyAndChangesCloseForces) {
+  RandomScene<3> s(43, 2000);
+  s.cfg.kernel = kernels::KernelKind::quintic;
+  s.cfg.h_fact = 1.0;
+  compute_density(s.p, s.tree, s.box, s.cfg, s.p.vel, s.active);
+  s.tree.refit(s.p.pos, s.p.h);
+  s.cfg.alpha_u = 0.0;
+  compute_forces(s.p, s.tree, s.cfg, s.p.vel, s.p.u, s.active);
+  const std::vector<Vec<3>> plain = s.p.acc;
+  s.cfg.peak_gradient = true;
+  compute_forces(s.p, s.tree, s.cfg, s.p.vel, s.p.u, s.active);
+  Vec<3> total = Vec<3>::Zero();
+  double scale = 0.0, dedt = 0.0, escale = 0.0, changed = 0.0;
+  for (std::size_t i = 0; i < s.p.size(); ++i) {
+    total += s.p.mass[i] * s.p.acc[i];
+    scale += s.p.mass[i] * s.p.acc[i].norm();
+    dedt += s.p.mass[i] * (s.p.vel[i].dot(s.p.acc[i]) + s.p.dudt[i]);
+    escale += s.p.mass[i] * (std::abs(s.p.vel[i].dot(s.p.acc[i])) + std::abs(s.p.dudt[i]));
+    changed = std::max(changed, (s.p.acc[i] - plain[i]).norm() / plain[i].norm());
+  }
+  EXPECT_LT(total.norm() / scale, 1e-13);
+  EXPECT_LT(std::abs(dedt) / escale, 1e-13);
+  EXPECT_GT(changed, 1e-3);
+}

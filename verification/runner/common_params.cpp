@@ -11,6 +11,8 @@ void declare_common_params(ParamSet& p) {
   p.declare("h_fact", 1.0, "h = h_fact (m/rho)^(1/dim)", P::greater_than(0.0));
   p.declare("number_density_h", false,
             "h from the particle number density (smooth h across APR mass jumps; Hopkins 2013)");
+  p.declare("peak_gradient", false,
+            "Thomas & Couchman (1992) force gradient: |dW/dr| held at its peak closer in (no pairing)");
   p.declare("h_tolerance", 1e-6, "relative convergence of the h-rho iteration", P::in_range(1e-15, 1e-2));
   p.declare("eos", std::string("adiabatic"), "equation of state", P::one_of({"adiabatic", "isothermal"}));
   p.declare("gamma", 5.0 / 3.0, "adiabatic index", P::greater_than(1.0));
@@ -43,6 +45,7 @@ HydroConfig hydro_config_from(const ParamSet& p) {
   h.kernel = kernels::parse_kernel(p.text("kernel"));
   h.h_fact = p.real("h_fact");
   h.h_tolerance = p.real("h_tolerance");
+  h.peak_gradient = p.boolean("peak_gradient");
   h.number_density_h = p.boolean("number_density_h");
   h.eos.kind = p.text("eos") == "isothermal" ? Eos::Kind::isothermal : Eos::Kind::adiabatic;
   h.eos.gamma = p.real("gamma");
