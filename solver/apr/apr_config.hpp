@@ -48,6 +48,9 @@ struct AprConfig {
   // larger h, up to that of the next coarser level at the boundary (smoothstep in depth), so its
   // kernel samples the coarse particles beyond as well as they sample it. 0: off.
   double h_ramp = 0.0;
+  // With the ramp on: h multiplier at the boundary on both sides, smoothstep back to 1 over the
+  // ramp width (set_h_scale). 1: off.
+  double h_boost = 1.0;
   // Relaxation of new children only (apr_relax.hpp): `relax_iterations` shifting steps
   // dx = -relax_factor h^2 grad(rho)/rho (Lind et al. 2012), applied to the pair's separation only,
   // so each pair keeps its centre of mass (momentum and angular momentum are untouched). 0: off.
@@ -75,6 +78,7 @@ struct AprConfig {
     if (!(spin_radius_h > 0.0)) fail("spin_radius_h", "must be > 0");
     if (!(merge_radius_h > 0.0)) fail("merge_radius_h", "must be > 0");
     if (!(h_ramp >= 0.0)) fail("h_ramp", "must be >= 0");
+    if (!(h_boost >= 1.0 && h_boost <= 2.0)) fail("h_boost", "must be in [1, 2]");
     const double half = 0.5 * box.min_periodic_length();
     for (std::size_t r = 0; r < regions.size(); ++r) {
       const auto& g = regions[r];

@@ -21,31 +21,60 @@ std::vector<long> count_levels(const ParticleSet<D>& p, int max_level) {
   return n;
 }
 
-// The h ramp (AprConfig::h_ramp): h_scale = 1 + S(depth / w), S the smoothstep from 1 at the zone
-// boundary to 0 at depth w = h_ramp h 2^(1/d), so the h constraint sees twice the mass at the
-// boundary (the next coarser level's h) and the particle's own deeper in. The depth comes from
-// bisection on the zone test with boundaries moved towards the fine side. w uses the particle's
-// unscaled h (h / h_scale^(1/d)): with the scaled h, s raised h, which widened the ramp, which
-// raised s again, and a Sod shock entering the ramp kicked the kinetic energy by 0.9% in one step.
+// The h ramp (AprConfig::h_ramp): a fine particle at depth t w inside its zone boundary (t in
+// [0, 1], w = h_ramp h 2^(1/d)) takes h_scale = (1 + S(t)) (1 + (b^d - 1) S(t)), S the smoothstep
+// from 1 at the boundary to 0 at t = 1 and b = h_boost, so at the boundary the h constraint sees
+// twice its mass (the next coarser level's h) times the boost, and deeper in its own. A coarser
+// particle within w outside a finer zone takes 1 + (b^d - 1) S(t), so h is continuous across the
+// boundary and every particle near it samples the coarse lattice with b times the usual number of
+// smoothing lengths (the quadrature error of a lattice whose spacing halves at a plane is
+// ~(dx/h)^2 / 32 |h^2 W'|, 1.6% at h = dx for the quintic, in 1D). Depths come from bisection
+// on the zone test with the boundaries moved. w uses the particle's unscaled h
+// (h / h_scale^(1/d)): with the scaled h, s raised h, which widened the ramp, which raised s again,
+// and a Sod shock entering the ramp kicked the kinetic energy by 0.9% in one step.
 template <int D>
 void set_h_scale(ParticleSet<D>& p, const AprZones<D>& zones, const AprConfig<D>& cfg) {
   if (!(cfg.h_ramp > 0.0)) return;
+  const double boost = std::pow(cfg.h_boost, D) - 1.0;
+  // One level per zone only: with nested shells (3 levels, Mach-2 sweep in 1D) the ramp was
+  // unstable (energy drift 0.26, with widths capped at half a shell too), so multi-level zones
+  // keep h_scale = 1. Not understood yet; see the issue notes.
+  for (const auto& r : cfg.regions)
+    if (r.levels > 1) return;
+  auto smooth = [](double t) {
+    t = std::clamp(t, 0.0, 1.0);
+    return 1.0 - t * t * (3.0 - 2.0 * t);
+  };
+  // Distance in [0, w] over which the boundaries must move (sign -1: towards the fine side, +1:
+  // towards the coarse side) before the target level crosses `level`; `inside` is the test.
+  auto depth = [&](const Vec<D>& x, double w, double sign, auto inside) {
+    double lo = 0.0, hi = w;
+    for (int it = 0; it < 12; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (inside(zones.target(x, sign * mid)) ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  };
   auto one = [&](std::size_t i) {
     const int level = p.level[i];
-    const double w = cfg.h_ramp * p.h[i] * std::pow(2.0 / p.h_scale[i], 1.0 / D);
+    const double h_own = p.h[i] / std::pow(p.h_scale[i], 1.0 / D);
     double s = 1.0;
-    if (zones.target(p.pos[i], -w) < level) {
-      double lo = 0.0, hi = w;  // depth in [lo, hi)
-      if (zones.target(p.pos[i]) < level) {
-        hi = 0.0;
-      } else {
-        for (int it = 0; it < 12; ++it) {
-          const double mid = 0.5 * (lo + hi);
-          (zones.target(p.pos[i], -mid) >= level ? lo : hi) = mid;
-        }
+    if (level > 0 || cfg.mode == AprMode::derefine) {
+      const double w = cfg.h_ramp * h_own * std::pow(2.0, 1.0 / D);
+      if (zones.target(p.pos[i], -w) < level) {  // within w inside the boundary to coarser gas
+        const double d = zones.target(p.pos[i]) < level
+                             ? 0.0
+                             : depth(p.pos[i], w, -1.0, [level](int target) { return target >= level; });
+        const double sm = smooth(d / w);
+        s = (1.0 + sm) * (1.0 + boost * sm);
       }
-      const double t = std::clamp(0.5 * (lo + hi) / w, 0.0, 1.0);
-      s = 1.0 + (1.0 - t * t * (3.0 - 2.0 * t));
+    }
+    if (s == 1.0 && boost != 0.0) {
+      const double w = cfg.h_ramp * h_own;
+      if (zones.target(p.pos[i], w) > level && zones.target(p.pos[i]) <= level) {  // within w outside
+        const double d = depth(p.pos[i], w, 1.0, [level](int target) { return target <= level; });
+        s = 1.0 + boost * smooth(d / w);
+      }
     }
     p.h_scale[i] = s;
   };

@@ -122,3 +122,63 @@ TEST(AprUpdate, HRampScalesWithDepthInsideTheZone) {
     }
   }
 }
+
+// The boost (AprConfig::h_boost): fine particles at the boundary get 2 b^d, coarse particles just
+// outside b^d, both back to 1 beyond the ramp width, so h stays continuous across the boundary.
+TEST(AprUpdate, HBoostRaisesBothSidesOfTheBoundary) {
+  Box<1> box;
+  box.periodic = {true};
+  ParticleSet<1> p;
+  test_util::fill_lattice(p, box, 256, 1.0, 1.0, 1.0);
+  AprConfig<1> cfg;
+  AprRegion<1> r;
+  r.centre = Vec<1>(0.5);
+  r.inner_radius = 0.25;
+  cfg.regions.push_back(r);
+  cfg.split_nn_factor = 0.5;
+  cfg.split_h_factor = 1.0;
+  cfg.h_ramp = 4.0;
+  cfg.h_boost = 1.2;
+  apr_update(p, box, cfg, 0.0);
+  const double w = 4.0 * (1.0 / 256);  // the coarse side's width: 4 coarse h
+  double fine_max = 0.0, coarse_max = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double d = std::abs(p.pos[i][0] - 0.5) - 0.25;  // > 0 outside
+    if (p.level[i] == 1) fine_max = std::max(fine_max, p.h_scale[i]);
+    if (p.level[i] == 0) {
+      coarse_max = std::max(coarse_max, p.h_scale[i]);
+      EXPECT_GE(p.h_scale[i], 1.0);
+      if (d > 1.01 * w) {
+        EXPECT_EQ(p.h_scale[i], 1.0);
+      }
+    }
+  }
+  EXPECT_GT(fine_max, 2.0 * 1.2 * 0.95);
+  EXPECT_LE(fine_max, 2.0 * 1.2 + 1e-12);
+  EXPECT_GT(coarse_max, 1.2 * 0.95);  // the nearest coarse particle is half a spacing out
+  EXPECT_LE(coarse_max, 1.2 + 1e-12);
+}
+
+// Zones with nested shells keep h_scale 1 (the ramp was unstable there; see set_h_scale).
+TEST(AprUpdate, HRampIsOffInNestedShells) {
+  Box<1> box;
+  box.periodic = {true};
+  ParticleSet<1> p;
+  test_util::fill_lattice(p, box, 256, 1.0, 1.0, 1.0);
+  AprConfig<1> cfg;
+  AprRegion<1> r;
+  r.centre = Vec<1>(0.5);
+  r.inner_radius = 0.1;
+  r.shell_width = 0.1;
+  r.levels = 2;
+  cfg.regions.push_back(r);
+  cfg.max_level = 2;
+  cfg.h_ramp = 4.0;
+  apr_update(p, box, cfg, 0.0);
+  long fine = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    EXPECT_EQ(p.h_scale[i], 1.0);
+    fine += p.level[i] > 0;
+  }
+  EXPECT_GT(fine, 0);
+}
