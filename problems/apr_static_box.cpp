@@ -30,21 +30,34 @@ RunSpec run(const std::string& label, long dim, long nx, long levels, const std:
 }
 
 // The remedies compared in the full tier (1D and 2D, one level, refine): see the report table.
+// Each lists every setting that differs from the defaults (apr_params.hpp), so the names keep
+// their meaning when the defaults change. "off" turns off the default ramp, peak gradient and
+// child relaxation.
 const std::vector<std::pair<std::string, std::vector<std::string>>>& remedies() {
-  static const std::vector<std::pair<std::string, std::vector<std::string>>> r{
-      {"plain", {"apr.split_h_factor=0.2", "apr.split_nn_factor=0.35", "apr.buffer=0", "number_density_h=false"}},
-      {"buffer", {"apr.split_h_factor=0.2", "apr.split_nn_factor=0.35", "number_density_h=false"}},
-      {"buffer_sep050_massh", {"number_density_h=false"}},
-      {"buffer_sep050", {}},  // the default: number-density h
-      {"plain_numberh", {"apr.split_h_factor=0.2", "apr.split_nn_factor=0.35", "apr.buffer=0"}},
-      {"buffer_sep035", {"apr.split_h_factor=1", "apr.split_nn_factor=0.35"}},
-      {"ramp4_massh", {"apr.h_ramp=4", "number_density_h=false"}},
-      {"ramp8_massh", {"apr.h_ramp=8", "number_density_h=false"}},
-      {"ramp8_numberh", {"apr.h_ramp=8"}},
-      {"buffer_sep050_relax5", {"apr.relax_iterations=5"}},
-      {"buffer_sep050_relax20", {"apr.relax_iterations=20"}},
-      {"buffer_sep050_wendland2", {"kernel=wendland2", "h_fact=1.3"}},
-      {"buffer_sep050_hfact15", {"h_fact=1.5"}},
+  using V = std::vector<std::string>;
+  auto off = [](V v) {
+    for (const char* o : {"apr.h_ramp=0", "apr.relax_iterations=0", "peak_gradient=false"}) v.push_back(o);
+    return v;
+  };
+  static const std::vector<std::pair<std::string, V>> r{
+      {"plain", off({"apr.split_h_factor=0.2", "apr.split_nn_factor=0.35", "apr.buffer=0"})},
+      {"buffer", off({"apr.split_h_factor=0.2", "apr.split_nn_factor=0.35"})},
+      {"buffer_sep050_massh", off({})},
+      {"buffer_sep050", off({"number_density_h=true"})},  // the previous default
+      {"plain_numberh", off({"apr.split_h_factor=0.2", "apr.split_nn_factor=0.35", "apr.buffer=0",
+                             "number_density_h=true"})},
+      {"buffer_sep035", off({"apr.split_h_factor=1", "apr.split_nn_factor=0.35", "number_density_h=true"})},
+      {"ramp4_massh", {"apr.h_ramp=4", "apr.relax_iterations=0", "peak_gradient=false"}},
+      {"ramp8_massh", {"apr.relax_iterations=0", "peak_gradient=false"}},
+      {"ramp8_numberh", {"number_density_h=true", "apr.relax_iterations=0", "peak_gradient=false"}},
+      {"ramp8_peak", {"apr.relax_iterations=0"}},
+      {"ramp8_peak_relax20", {}},  // the default
+      {"ramp8_peak_relax20_boost12", {"apr.h_boost=1.2"}},
+      {"ramp8_peak_relax20_hfact13", {"h_fact=1.3"}},
+      {"buffer_sep050_relax5", off({"number_density_h=true", "apr.relax_iterations=5", "apr.relax_factor=0.1"})},
+      {"buffer_sep050_relax20", off({"number_density_h=true", "apr.relax_iterations=20", "apr.relax_factor=0.1"})},
+      {"buffer_sep050_wendland2", off({"number_density_h=true", "kernel=wendland2", "h_fact=1.3"})},
+      {"buffer_sep050_hfact15", off({"number_density_h=true", "h_fact=1.5"})},
   };
   return r;
 }
@@ -86,8 +99,9 @@ APRSPH_PROBLEM(apr_static_box) {
   const std::vector<Tier> st{Tier::smoke, Tier::standard, Tier::full};
   const std::string asym = "apr_asymmetric_split";
   // Blip thresholds are regression gates at ~1.3x the measured value with the default remedies
-  // (number-density h, 0.5 r_nn children, merge buffer): the issue's 1% target is NOT met (the
-  // dipole at the mass jump is the SPH force equilibrium there; see the remedy table).
+  // (h ramp with mass-based h, peak gradient, child relaxation, 0.5 r_nn children, merge buffer).
+  // The issue's 1% is met in 2D at t = 1 in the smoke run only nearly (1.25%), not in 1D (1.76%,
+  // the first step's quadrature error; h_fact 1.3 brings it to 0.93%): see the remedy table.
   p.checks = {
       {"com_d1", "com_drift", "d1_l1_refine", CheckKind::conservation_bound, 1e-10, 0.0, st,
        "children symmetric about the parent keep the centre of mass (gas at rest): measured 2.5e-14 lattice "
@@ -95,39 +109,43 @@ APRSPH_PROBLEM(apr_static_box) {
        {asym}},
       {"com_d3", "com_drift", "d3_l1_refine", CheckKind::conservation_bound, 1e-10, 0.0, st,
        "3D centre of mass: measured 2.1e-14 spacings; an asymmetric split moves it 2.1e-3", {asym}},
-      {"blip_max_d1", "blip_max", "d1_l1_refine", CheckKind::below, 0.085, 0.0, st,
-       "peak |drho/rho| within 2h of the boundary, 1D, one level, 10 zone crossings: measured 6.59% (dipole "
-       "+2.7% coarse side, -5.5% fine side; 9.05% with mass-based h; Phantom: -2.5%/+3%, single particles "
-       "7-21%); issue target 1% not met; bound 1.29x; an asymmetric split gives 21%",
+      {"blip_max_d1", "blip_max", "d1_l1_refine", CheckKind::below, 0.023, 0.0, st,
+       "peak |drho/rho| within 2h of the boundary, 1D, one level, 10 zone crossings: measured 1.76% with the "
+       "defaults (h ramp, peak gradient, child relaxation), at the first step after the split (the "
+       "quadrature error of a lattice whose spacing halves, ~(dx/h)^2/32 |h^2 W'|; 0.5% by t = 5); 6.56% "
+       "with number-density h, 9.05% with mass-based h alone (Phantom: -2.5%/+3%, single particles 7-21%); "
+       "issue target 1% not met in 1D; bound 1.3x; an asymmetric split gives 17.1%",
        {asym}},
-      {"blip_max_d2", "blip_max", "d2_l1_refine", CheckKind::below, 0.065, 0.0, st,
-       "2D disc zone: measured 5.01% (14.0% with mass-based h; without the merge buffer 2118%: hovering "
-       "children merged back); bound 1.3x; an asymmetric split gives 12.8%",
+      {"blip_max_d2", "blip_max", "d2_l1_refine", CheckKind::below, 0.017, 0.0, st,
+       "2D disc zone: measured 1.25% (5.01% with number-density h, 14.0% with mass-based h alone; without "
+       "the merge buffer 2118%: hovering children merged back); bound 1.36x; an asymmetric split gives "
+       "3.27%",
        {asym}},
-      {"blip_max_its_d1", "blip_max", "d1_l1_refine_its", CheckKind::below, 0.085, 0.0, st,
-       "the 1D box with individual timesteps (the problem's default): measured 6.70% against 6.56% with global "
-       "steps; the same bound as blip_max_d1",
+      {"blip_max_its_d1", "blip_max", "d1_l1_refine_its", CheckKind::below, 0.023, 0.0, st,
+       "the 1D box with individual timesteps (the problem's default): measured 1.73% against 1.76% with "
+       "global steps; the same bound as blip_max_d1",
        {asym}},
       {"momentum_its_d1", "momentum_drift", "d1_l1_refine_its", CheckKind::conservation_bound, 1e-11, 0.0, st,
        "individual timesteps do not conserve momentum to round-off (pair forces are kicked over different step "
        "lengths): measured 8.7e-13 here, bound 11x, stated rather than round-off; an asymmetric split gives "
        "4.4e-4",
        {asym}},
-      {"blip_rms_d1", "blip_rms", "d1_l1_refine", CheckKind::below, 0.05, 0.0, st,
-       "rms |drho/rho| in the band: measured 4.0% (5.6% with mass-based h; the paper's ~5% blip); bound "
-       "1.25x; asymmetric split 13.1%",
+      {"blip_rms_d1", "blip_rms", "d1_l1_refine", CheckKind::below, 0.015, 0.0, st,
+       "rms |drho/rho| in the band: measured 1.15% (4.0% with number-density h, 5.6% with mass-based h "
+       "alone: the paper's ~5% blip); bound 1.3x; asymmetric split 9.37%",
        {asym}},
-      {"background_rms_d1", "background_rms", "d1_l1_refine", CheckKind::below, 0.0085, 0.0, st,
-       "rms |drho/rho| away from the boundary (noise radiated by the split): measured 0.65% (0.88% with "
-       "mass-based h; Phantom ~1%); bound 1.31x; asymmetric split 2.15%",
+      {"background_rms_d1", "background_rms", "d1_l1_refine", CheckKind::below, 0.0075, 0.0, st,
+       "rms |drho/rho| away from the boundary (noise radiated by the split): measured 0.58% (0.65% with "
+       "number-density h, 0.88% mass-based h alone; Phantom ~1%); bound 1.29x; asymmetric split 2.02%",
        {asym}},
-      {"v_noise_d3", "v_noise", "d3_l1_refine", CheckKind::below, 0.02, 0.0, st,
-       "peak rms speed / c_s in gas that should be at rest, 3D: measured 1.53% (2.27% with mass-based h; "
-       "Phantom's Sod: 1.2e-2); bound 1.31x; asymmetric split 5.7%",
+      {"v_noise_d3", "v_noise", "d3_l1_refine", CheckKind::below, 0.019, 0.0, st,
+       "peak rms speed / c_s in gas that should be at rest, 3D: measured 1.44% (1.53% with number-density h, "
+       "2.27% with mass-based h alone; Phantom's Sod: 1.2e-2); bound 1.32x; asymmetric split 2.69%",
        {asym}},
-      {"energy_d1", "energy_drift", "d1_l1_refine", CheckKind::conservation_bound, 6e-5, 0.0, st,
+      {"energy_d1", "energy_drift", "d1_l1_refine", CheckKind::conservation_bound, 9e-5, 0.0, st,
        "splits conserve kinetic + thermal exactly (ledger 0); what is left is leapfrog error of the relaxing "
-       "children: measured 3.2e-5 (bound 1.9x; 7.0e-5 with mass-based h); asymmetric split 2.9e-4",
+       "children: measured 6.1e-5 (bound 1.48x; 3.2e-5 with number-density h, 7.0e-5 with mass-based h "
+       "alone); asymmetric split 1.33e-4",
        {asym}},
   };
   return p;

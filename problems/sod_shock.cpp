@@ -256,11 +256,11 @@ APRSPH_PROBLEM(sod_shock) {
        "measured 2.5e-5 at 512 and 4.3e-5 at 256 (falls with dt); an asymmetric force gives 8.8e-2",
        {"break_symmetry"}},
       // APR against uniform coarse (256) and fine (512) tubes; zone x in [-0.05, 0.25].
-      {"rho_l1_zone_apr_1d", "rho_l1_zone", "d1_apr_n256", CheckKind::below, 0.0105, 0.0, st,
-       "in-zone L1(rho) of APR: measured 8.96e-3 (1.03e-2 with mass-based h) against uniform fine 4.45e-3 and "
-       "coarse 8.21e-3: the issue's target (within 10% of fine, 4.9e-3) is NOT met, APR is 9% worse than the "
-       "coarse tube in the zone (split noise of the gas entering it at v ~ 0.8); regression gate at measured "
-       "+17%; an asymmetric split gives 1.43e-2",
+      {"rho_l1_zone_apr_1d", "rho_l1_zone", "d1_apr_n256", CheckKind::below, 0.007, 0.0, st,
+       "in-zone L1(rho) of APR: measured 5.79e-3 with the defaults (8.96e-3 with number-density h) against "
+       "uniform fine 4.45e-3 and coarse 8.21e-3: 1.30x the fine run, so the issue's target (within 10% of "
+       "fine, 4.9e-3) is NOT met, at 0.49x the fine run's wall time; regression gate at measured +21%; an "
+       "asymmetric split gives 9.74e-3",
        {"apr_asymmetric_split", "break_symmetry"}},
       {"rho_l1_outside_apr_1d", "rho_l1_outside", "d1_apr_n256", CheckKind::below, 4.4e-3, 0.0, st,
        "L1(rho) outside the zone, where APR runs the coarse lattice: measured 3.71e-3 (4.68e-3 with mass-based "
@@ -272,16 +272,16 @@ APRSPH_PROBLEM(sod_shock) {
        "9.24e-3; bound: the coarse value +14% (noise radiated from the zone); an asymmetric split gives "
        "1.13e-2, a 5% kernel-gradient error 1.96e-2",
        {"apr_asymmetric_split", "kernel_norm", "break_symmetry"}},
-      {"p_blip_contact_apr_1d", "p_blip_contact", "d1_apr_n256", CheckKind::below, 0.013, 0.0, st,
-       "largest |p/p* - 1| within 2h of the contact (inside the zone at t = 0.2): measured 1.03% (1.98% with "
-       "mass-based h) against uniform coarse 1.77% and fine 1.08%; bound +26%; an asymmetric split gives 2.9%, "
-       "an asymmetric force 33%",
+      {"p_blip_contact_apr_1d", "p_blip_contact", "d1_apr_n256", CheckKind::below, 0.03, 0.0, st,
+       "largest |p/p* - 1| within 2h of the contact (inside the zone at t = 0.2): measured 2.42% with the "
+       "defaults (1.50% without the child relaxation, 1.03% with number-density h) against uniform coarse "
+       "1.77% and fine 1.08%: the relaxed children near the contact raise it; bound +24%; an asymmetric "
+       "split gives 3.30%, an asymmetric force 34.5%",
        {"apr_asymmetric_split", "break_symmetry"}},
-      {"energy_apr_1d", "energy_drift", "d1_apr_n256", CheckKind::conservation_bound, 3e-4, 0.0, st,
-       "splits conserve energy exactly and merges put mu/2 |dv|^2 into heat; what is left is leapfrog error of "
-       "the relaxing children: measured 1.97e-4 (3.7e-4 with mass-based h; uniform coarse 4.3e-5); bound +52%; "
-       "an asymmetric split gives 4.0e-4 (only 4 merges by t = 0.2, so a merge without the energy fix is not "
-       "seen here)",
+      {"energy_apr_1d", "energy_drift", "d1_apr_n256", CheckKind::conservation_bound, 1e-4, 0.0, st,
+       "splits conserve energy exactly and merges put mu/2 |dv|^2 into heat; what is left is leapfrog error "
+       "of the relaxing children: measured 7.6e-5 (1.97e-4 with number-density h; uniform coarse 4.3e-5); "
+       "bound 1.32x; an asymmetric split gives 1.11e-4",
        {"apr_asymmetric_split", "break_symmetry"}},
   };
   return p;

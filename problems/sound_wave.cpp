@@ -350,19 +350,21 @@ APRSPH_PROBLEM(sound_wave) {
        "phase speed in the invariants) is damping and nonlinear residue: measured 2.5e-4 (3.0e-4 after five "
        "periods; 1.2e-3 with the continuum c); bound 4x; a 5% kernel-gradient error gives 6.1e-3",
        {"kernel_norm", "break_symmetry"}},
-      {"reflection_apr_1d_l1", "reflection", "d1_n64_apr_l1", CheckKind::below, 1e-3, 0.0, st,
-       "left-going fundamental after one period over the amplitude sent, APR noise subtracted (twin at rest): "
-       "measured 4.27e-4 (4.95e-4 with mass-based h), 1.7x the uniform floor 2.5e-4; bound 2.3x; an "
-       "asymmetric split gives 5.4e-3, a 5% kernel-gradient error 5.7e-3, constant alpha 4.1e-3",
-       {"apr_asymmetric_split", "kernel_norm", "no_viscosity_switch"}},
+      {"reflection_apr_1d_l1", "reflection", "d1_n64_apr_l1", CheckKind::below, 5e-3, 0.0, st,
+       "left-going fundamental after one period over the amplitude sent, APR noise subtracted (twin at "
+       "rest): measured 3.63e-3 with the defaults (4.27e-4 with number-density h: the h ramp trades "
+       "reflection for the 3.7x smaller blip), 14x the uniform floor 2.5e-4 and within the issue's 1%; bound "
+       "1.38x; an asymmetric split gives 0.109 (a 5% kernel-gradient error gives 2.9e-3 and constant alpha "
+       "4.5e-3, below the correct solver's value, so neither is claimed)",
+       {"apr_asymmetric_split"}},
       {"transmission_apr_1d_l1", "transmission", "d1_n64_apr_l1", CheckKind::above, 0.985, 0.0, st,
-       "right-going fundamental after two crossings: measured 0.9944 (uniform lattice 0.9976: the zone's "
-       "noise raises the viscosity switch); bound 1% below; constant alpha = 1 gives 0.940",
+       "right-going fundamental after two crossings: measured 0.9941 (uniform lattice 0.9976: the zone's "
+       "noise raises the viscosity switch); bound 1% below; constant alpha = 1 gives 0.935",
        {"no_viscosity_switch"}},
-      {"blip_max_apr_1d_l1", "blip_max", "d1_n64_apr_l1", CheckKind::below, 0.085, 0.0, st,
-       "peak |drho/rho - analytic| within 2h of the boundaries over every step: measured 6.56%, the static "
-       "dipole of apr_static_box (6.56%) unchanged by the 1e-4 wave, i.e. 650x the wave; bound 1.3x as there; "
-       "an asymmetric split gives 21.2%",
+      {"blip_max_apr_1d_l1", "blip_max", "d1_n64_apr_l1", CheckKind::below, 0.023, 0.0, st,
+       "peak |drho/rho - analytic| within 2h of the boundaries over every step: measured 1.76%, the static "
+       "box's first-step value (1.76%) unchanged by the 1e-4 wave; 6.56% with number-density h; bound 1.3x "
+       "as there; an asymmetric split gives 17.1%",
        {"apr_asymmetric_split"}},
       {"momentum_apr_1d_l1", "momentum_drift", "d1_n64_apr_l1", CheckKind::conservation_bound, 1e-14, 0.0, st,
        "splits keep each parent's momentum and the pair forces stay antisymmetric across levels: measured "

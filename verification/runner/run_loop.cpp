@@ -17,6 +17,7 @@
 #include "solver/driver/conserved.hpp"
 #include "verification/runner/common_params.hpp"
 #include "verification/runner/progress.hpp"
+#include "verification/setup/apr_params.hpp"
 
 #ifndef APRSPH_COMMIT
 #define APRSPH_COMMIT "unknown"
@@ -251,6 +252,7 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
 }  // namespace
 
 json execute_run(const Problem& problem, ParamSet params, const RunOptions& opt) {
+  resolve_apr_defaults(params);
   params.validate();
   if (params.real("alpha_min") > params.real("alpha_max"))
     throw InputError("parameter 'alpha_min' must not exceed 'alpha_max'");

@@ -13,17 +13,21 @@ namespace aprsph::verification {
 
 // Declares apr.* with the given defaults. Lengths are absolute (box units); the zone's centre is
 // (apr.centre_x, box centre on the other axes) and moves with apr.velocity_x (kind "moving").
-// Defaults are the catalogue's chosen remedies (see the remedy runs of apr_static_box/apr_sweep):
-// children d = 0.5 r_nn apart (on the half-spacing lattice in 1D; the plain 0.2 h makes 1D pairs
-// that drive u negative) and a merge buffer (without it children hovering at the boundary merge
-// straight back and, in 2D, produced a particle at 22x the density). Smoothing lengths come from
-// the number density (number_density_h): h stays smooth across the mass jump, which cut the
-// static-box blip from 9.0 to 6.6% in 1D, 14 to 5.0% in 2D and 8.1 to 5.9% in 3D. With equal
-// masses it is the same scheme, so uniform runs of an APR problem use it too.
+// Defaults are the catalogue's chosen remedies (see the remedy runs of apr_static_box):
+// - children d = 0.5 r_nn apart (on the half-spacing lattice in 1D; the plain 0.2 h makes 1D
+//   pairs that drive u negative) and a merge buffer (without it children hovering at the boundary
+//   merge straight back and, in 2D, produced a particle at 22x the density);
+// - the h ramp over 8 coarse h inside each boundary (AprConfig::h_ramp), with mass-based h: the
+//   fine particles near the boundary sample the coarse lattice with the coarse h. Static-box blip
+//   9.0 -> 1.7% in 1D, 14 -> 1.2% in 2D; number-density h, the previous default, gave 6.6 / 5.0%
+//   and is worse combined with the ramp;
+// - the Thomas & Couchman force gradient (peak_gradient): with the ramp a 1D fine particle has
+//   h = 2 fine spacings, where the quintic pairs (a Sod run collapsed two siblings);
+// - 20 relaxation iterations of new children (factor 0.3): 3D blip 4.1 -> 2.6%.
 inline void declare_apr_params(ParamSet& p, long levels = 0, double radius = 0.25, double centre_x = 0.5,
                                double buffer = 0.02) {
   using P = ParamSet;
-  p.set_default("number_density_h", true);
+  p.set_default("peak_gradient", true);
   p.declare("apr.levels", levels, "refinement levels in the zone (0: APR off)", P::in_range(0, 10));
   p.declare("apr.mode", std::string("refine"), "refine: the zone is finer; derefine: the zone is coarser",
             P::one_of({"refine", "derefine"}));
@@ -36,15 +40,27 @@ inline void declare_apr_params(ParamSet& p, long levels = 0, double radius = 0.2
             P::greater_than(0.0));
   p.declare("apr.split_nn_factor", 0.5, "see apr.split_h_factor", P::in_range(1e-6, 0.5));
   p.declare("apr.energy_merge", true, "merge puts mu/2 |dv|^2 into heat (energy conserving)");
-  p.declare("apr.h_ramp", 0.0, "h ramp width inside a zone boundary, in coarse smoothing lengths (0: off)",
+  p.declare("apr.h_ramp", 8.0, "h ramp width inside a zone boundary, in coarse smoothing lengths (0: off)",
             P::at_least(0.0));
-  p.declare("apr.relax_iterations", 0L, "shifting iterations applied to new children only (0: none)",
+  p.declare("apr.h_boost", 1.0, "h multiplier at a zone boundary, both sides, back to 1 over the ramp (1: off)",
+            P::in_range(1.0, 2.0));
+  p.declare("apr.relax_iterations", 20L, "shifting iterations applied to new children only (0: none)",
             P::in_range(0, 50));
-  p.declare("apr.relax_factor", 0.1, "shift per iteration, dx = -relax_factor h^2 grad(rho)/rho",
+  p.declare("apr.relax_factor", 0.3, "shift per iteration, dx = -relax_factor h^2 grad(rho)/rho",
             P::in_range(0.0, 1.0));
 }
 
 inline bool apr_on(const ParamSet& p) { return p.integer("apr.levels") > 0; }
+
+// Defaults that depend on other parameters, applied before a run (execute_run): a zone with
+// nested shells (apr.levels > 1) takes number-density h, because the h ramp is off there
+// (set_h_scale) and, without it, number-density h gives the smaller blip (3 levels, 1D: static
+// box 7.8 against 9.0%, Mach-2 sweep 11.8 against 41%). An explicit number_density_h wins.
+inline void resolve_apr_defaults(ParamSet& p) {
+  if (!p.has("apr.levels") || !p.has("number_density_h")) return;
+  if (p.integer("apr.levels") > 1 && !p.specs().at("number_density_h").set_by_user)
+    p.set_default("number_density_h", true);
+}
 
 template <int D>
 Vec<D> apr_centre0(const ParamSet& p, const Box<D>& box) {
@@ -74,6 +90,7 @@ AprConfig<D> apr_config_from(const ParamSet& p, const Box<D>& box) {
   c.energy_conserving_merge = p.boolean("apr.energy_merge");
   c.relax_iterations = static_cast<int>(p.integer("apr.relax_iterations"));
   c.h_ramp = p.real("apr.h_ramp");
+  c.h_boost = p.real("apr.h_boost");
   c.relax_factor = p.real("apr.relax_factor");
   return c;
 }

@@ -8,6 +8,7 @@
 
 #include "verification/registry.hpp"
 #include "verification/runner/run_loop.hpp"
+#include "verification/setup/apr_params.hpp"
 
 using namespace aprsph;
 using namespace aprsph::verification;
@@ -60,3 +61,19 @@ TEST(Registry, EveryRunsOverridesAreValidParameters) {
 }
 
 TEST(Registry, UnknownProblemIsAnInputError) { EXPECT_THROW(find_problem("no_such_problem"), std::exception); }
+
+// Nested shells take number-density h unless the user chose (resolve_apr_defaults); one level
+// keeps the mass-based h the h ramp needs.
+TEST(Registry, NestedShellsTakeNumberDensityH) {
+  const Problem& box = find_problem("apr_static_box");
+  auto resolved = [&](std::vector<std::string> overrides) {
+    ParamSet params = problem_params(box);
+    for (const auto& o : overrides) params.set_override(o);
+    resolve_apr_defaults(params);
+    return params.boolean("number_density_h");
+  };
+  EXPECT_FALSE(resolved({"apr.levels=1"}));
+  EXPECT_TRUE(resolved({"apr.levels=3"}));
+  EXPECT_FALSE(resolved({"apr.levels=3", "number_density_h=false"}));
+  EXPECT_TRUE(resolved({"apr.levels=1", "number_density_h=true"}));
+}
