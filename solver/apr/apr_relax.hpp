@@ -49,10 +49,20 @@ void relax_children(ParticleSet<D>& p, const Box<D>& box, const AprConfig<D>& cf
       if (s.norm() > cap) s *= cap / s.norm();
       return s;
     };
-    std::vector<Vec<D>> move(pairs.size());
+    // Each child moves at most a quarter of the pair's separation in all: a physical density
+    // gradient (a shock between the two children) otherwise pulls them far from their placement
+    // (50 steps at a Sod discontinuity kicked the energy by 3e-3).
+    std::vector<Vec<D>> move(pairs.size()), total(pairs.size(), Vec<D>::Zero());
+    std::vector<double> limit(pairs.size());
+    for (std::size_t k = 0; k < pairs.size(); ++k)
+      limit[k] = 0.25 * box.separation(p.pos[pairs[k][0]], p.pos[pairs[k][1]]).norm();
     for (int it = 0; it < cfg.relax_iterations; ++it) {
-      for (std::size_t k = 0; k < pairs.size(); ++k)
+      for (std::size_t k = 0; k < pairs.size(); ++k) {
         move[k] = 0.5 * (shift(pairs[k][0], lists[2 * k]) - shift(pairs[k][1], lists[2 * k + 1]));
+        const Vec<D> next = total[k] + move[k];
+        if (next.norm() > limit[k]) move[k] = next * (limit[k] / next.norm()) - total[k];
+        total[k] += move[k];
+      }
       for (std::size_t k = 0; k < pairs.size(); ++k) {
         p.pos[pairs[k][0]] += move[k];
         p.pos[pairs[k][1]] -= move[k];
