@@ -50,10 +50,12 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& remedies() 
       {"ramp4_massh", {"apr.h_ramp=4", "apr.relax_iterations=0", "peak_gradient=false"}},
       {"ramp8_massh", {"apr.relax_iterations=0", "peak_gradient=false"}},
       {"ramp8_numberh", {"number_density_h=true", "apr.relax_iterations=0", "peak_gradient=false"}},
-      {"ramp8_peak", {"apr.relax_iterations=0"}},
-      {"ramp8_peak_relax20", {}},  // the default
-      {"ramp8_peak_relax20_boost12", {"apr.h_boost=1.2"}},
-      {"ramp8_peak_relax20_hfact13", {"h_fact=1.3"}},
+      {"ramp8_peak", {"apr.relax_iterations=0", "peak_gradient=true"}},
+      {"ramp8_relax20", {}},  // the default (peak gradient in 1D only)
+      {"ramp8_relax20_peak", {"peak_gradient=true"}},
+      {"ramp8_relax20_nopeak", {"peak_gradient=false"}},
+      {"ramp8_relax20_boost12", {"apr.h_boost=1.2"}},
+      {"ramp8_relax20_hfact13", {"h_fact=1.3"}},
       {"buffer_sep050_relax5", off({"number_density_h=true", "apr.relax_iterations=5", "apr.relax_factor=0.1"})},
       {"buffer_sep050_relax20", off({"number_density_h=true", "apr.relax_iterations=20", "apr.relax_factor=0.1"})},
       {"buffer_sep050_wendland2", off({"number_density_h=true", "kernel=wendland2", "h_fact=1.3"})},

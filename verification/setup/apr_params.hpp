@@ -21,13 +21,12 @@ namespace aprsph::verification {
 //   fine particles near the boundary sample the coarse lattice with the coarse h. Static-box blip
 //   9.0 -> 1.7% in 1D, 14 -> 1.2% in 2D; number-density h, the previous default, gave 6.6 / 5.0%
 //   and is worse combined with the ramp;
-// - the Thomas & Couchman force gradient (peak_gradient): with the ramp a 1D fine particle has
-//   h = 2 fine spacings, where the quintic pairs (a Sod run collapsed two siblings);
+// - in 1D the Thomas & Couchman force gradient (peak_gradient, resolve_apr_defaults): with the
+//   ramp a 1D fine particle has h = 2 fine spacings, where the quintic pairs;
 // - 20 relaxation iterations of new children (factor 0.3): 3D blip 4.1 -> 2.6%.
 inline void declare_apr_params(ParamSet& p, long levels = 0, double radius = 0.25, double centre_x = 0.5,
                                double buffer = 0.02) {
   using P = ParamSet;
-  p.set_default("peak_gradient", true);
   p.declare("apr.levels", levels, "refinement levels in the zone (0: APR off)", P::in_range(0, 10));
   p.declare("apr.mode", std::string("refine"), "refine: the zone is finer; derefine: the zone is coarser",
             P::one_of({"refine", "derefine"}));
@@ -52,14 +51,19 @@ inline void declare_apr_params(ParamSet& p, long levels = 0, double radius = 0.2
 
 inline bool apr_on(const ParamSet& p) { return p.integer("apr.levels") > 0; }
 
-// Defaults that depend on other parameters, applied before a run (execute_run): a zone with
-// nested shells (apr.levels > 1) takes number-density h, because the h ramp is off there
-// (set_h_scale) and, without it, number-density h gives the smaller blip (3 levels, 1D: static
-// box 7.8 against 9.0%, Mach-2 sweep 11.8 against 41%). An explicit number_density_h wins.
+// Defaults that depend on other parameters, applied before a run (execute_run); a value the user
+// set wins.
+// - A zone with nested shells (apr.levels > 1) takes number-density h, because the h ramp is off
+//   there (set_h_scale) and, without it, number-density h gives the smaller blip (3 levels, 1D:
+//   static box 7.8 against 9.0%, Mach-2 sweep 11.8 against 41%).
+// - 1D takes the peak gradient: the ramp gives a fine particle the coarse h, 2 fine spacings in
+//   1D, where the quintic pairs (two Sod siblings collapsed); in 2D and 3D (1.41 and 1.26
+//   spacings) it only adds noise (2D static box v_noise 0.46 -> 1.6%, blip 0.93 -> 1.25%).
 inline void resolve_apr_defaults(ParamSet& p) {
-  if (!p.has("apr.levels") || !p.has("number_density_h")) return;
-  if (p.integer("apr.levels") > 1 && !p.specs().at("number_density_h").set_by_user)
-    p.set_default("number_density_h", true);
+  if (!p.has("apr.levels")) return;
+  auto unset = [&p](const char* name) { return p.has(name) && !p.specs().at(name).set_by_user; };
+  if (p.integer("apr.levels") > 1 && unset("number_density_h")) p.set_default("number_density_h", true);
+  if (p.integer("dim") == 1 && unset("peak_gradient")) p.set_default("peak_gradient", true);
 }
 
 template <int D>

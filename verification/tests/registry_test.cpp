@@ -77,3 +77,19 @@ TEST(Registry, NestedShellsTakeNumberDensityH) {
   EXPECT_FALSE(resolved({"apr.levels=3", "number_density_h=false"}));
   EXPECT_TRUE(resolved({"apr.levels=1", "number_density_h=true"}));
 }
+
+// The peak gradient is the 1D default of APR problems only.
+TEST(Registry, PeakGradientIsTheOneDimensionalDefault) {
+  const Problem& box = find_problem("apr_static_box");
+  auto resolved = [&](std::vector<std::string> overrides) {
+    ParamSet params = problem_params(box);
+    for (const auto& o : overrides) params.set_override(o);
+    resolve_apr_defaults(params);
+    return params.boolean("peak_gradient");
+  };
+  EXPECT_TRUE(resolved({"dim=1"}));
+  EXPECT_FALSE(resolved({"dim=2"}));
+  EXPECT_FALSE(resolved({"dim=1", "peak_gradient=false"}));
+  EXPECT_TRUE(resolved({"dim=3", "peak_gradient=true"}));
+  EXPECT_FALSE(resolved({"dim=1", "apr.levels=3", "peak_gradient=false"}));
+}
