@@ -118,10 +118,10 @@ APRSPH_PROBLEM(apr_static_box) {
        "with number-density h, 9.05% with mass-based h alone (Phantom: -2.5%/+3%, single particles 7-21%); "
        "issue target 1% not met in 1D; bound 1.3x; an asymmetric split gives 17.1%",
        {asym}},
-      {"blip_max_d2", "blip_max", "d2_l1_refine", CheckKind::below, 0.017, 0.0, st,
-       "2D disc zone: measured 1.25% (5.01% with number-density h, 14.0% with mass-based h alone; without "
-       "the merge buffer 2118%: hovering children merged back); bound 1.36x; an asymmetric split gives "
-       "3.27%",
+      {"blip_max_d2", "blip_max", "d2_l1_refine", CheckKind::below, 0.012, 0.0, st,
+       "2D disc zone: measured 0.93% with the defaults (1.25% with the peak gradient, 5.01% with "
+       "number-density h, 14.0% with mass-based h alone; without the merge buffer 2118%: hovering children "
+       "merged back); the issue's 1% is met here; bound 1.29x; an asymmetric split gives 3.27%",
        {asym}},
       {"blip_max_its_d1", "blip_max", "d1_l1_refine_its", CheckKind::below, 0.023, 0.0, st,
        "the 1D box with individual timesteps (the problem's default): measured 1.73% against 1.76% with "
@@ -140,9 +140,9 @@ APRSPH_PROBLEM(apr_static_box) {
        "rms |drho/rho| away from the boundary (noise radiated by the split): measured 0.58% (0.65% with "
        "number-density h, 0.88% mass-based h alone; Phantom ~1%); bound 1.29x; asymmetric split 2.02%",
        {asym}},
-      {"v_noise_d3", "v_noise", "d3_l1_refine", CheckKind::below, 0.019, 0.0, st,
-       "peak rms speed / c_s in gas that should be at rest, 3D: measured 1.44% (1.53% with number-density h, "
-       "2.27% with mass-based h alone; Phantom's Sod: 1.2e-2); bound 1.32x; asymmetric split 2.69%",
+      {"v_noise_d3", "v_noise", "d3_l1_refine", CheckKind::below, 0.006, 0.0, st,
+       "peak rms speed / c_s in gas that should be at rest, 3D: measured 0.44% (1.53% with number-density h, "
+       "2.27% with mass-based h alone; Phantom's Sod: 1.2e-2); bound 1.36x; asymmetric split 2.69%",
        {asym}},
       {"energy_d1", "energy_drift", "d1_l1_refine", CheckKind::conservation_bound, 9e-5, 0.0, st,
        "splits conserve kinetic + thermal exactly (ledger 0); what is left is leapfrog error of the relaxing "

@@ -257,31 +257,31 @@ APRSPH_PROBLEM(sod_shock) {
        {"break_symmetry"}},
       // APR against uniform coarse (256) and fine (512) tubes; zone x in [-0.05, 0.25].
       {"rho_l1_zone_apr_1d", "rho_l1_zone", "d1_apr_n256", CheckKind::below, 0.007, 0.0, st,
-       "in-zone L1(rho) of APR: measured 5.79e-3 with the defaults (8.96e-3 with number-density h) against "
+       "in-zone L1(rho) of APR: measured 5.80e-3 with the defaults (8.96e-3 with number-density h) against "
        "uniform fine 4.45e-3 and coarse 8.21e-3: 1.30x the fine run, so the issue's target (within 10% of "
-       "fine, 4.9e-3) is NOT met, at 0.49x the fine run's wall time; regression gate at measured +21%; an "
-       "asymmetric split gives 9.74e-3",
+       "fine, 4.9e-3) is NOT met, at 0.79x the fine run's wall time and 0.36x its particle updates; "
+       "regression gate at measured +21%; an asymmetric split gives 9.74e-3",
        {"apr_asymmetric_split", "break_symmetry"}},
       {"rho_l1_outside_apr_1d", "rho_l1_outside", "d1_apr_n256", CheckKind::below, 4.4e-3, 0.0, st,
-       "L1(rho) outside the zone, where APR runs the coarse lattice: measured 3.71e-3 (4.68e-3 with mass-based "
-       "h) against the uniform coarse 4.40e-3; bound: the issue's 'must not degrade outside the zone', i.e. the "
-       "coarse tube's value; a 5% kernel-gradient error gives 7.4e-3",
+       "L1(rho) outside the zone, where APR runs the coarse lattice: measured 3.45e-3 (3.71e-3 with "
+       "number-density h) against the uniform coarse 4.40e-3; bound: the issue's 'must not degrade outside "
+       "the zone', i.e. the coarse tube's value; a 5% kernel-gradient error gives 4.8e-2",
        {"kernel_norm", "break_symmetry"}},
-      {"v_l1_outside_apr_1d", "v_l1_outside", "d1_apr_n256", CheckKind::below, 0.0105, 0.0, st,
-       "L1(v) outside the zone: measured 9.09e-3 (1.53e-2 with mass-based h) against the uniform coarse "
-       "9.24e-3; bound: the coarse value +14% (noise radiated from the zone); an asymmetric split gives "
-       "1.13e-2, a 5% kernel-gradient error 1.96e-2",
+      {"v_l1_outside_apr_1d", "v_l1_outside", "d1_apr_n256", CheckKind::below, 0.0100, 0.0, st,
+       "L1(v) outside the zone: measured 9.12e-3 (9.09e-3 with number-density h, 1.53e-2 with mass-based h "
+       "alone) against the uniform coarse 9.24e-3; bound: the coarse value +8% (noise radiated from the "
+       "zone); an asymmetric split gives 1.02e-2, a 5% kernel-gradient error 0.21",
        {"apr_asymmetric_split", "kernel_norm", "break_symmetry"}},
-      {"p_blip_contact_apr_1d", "p_blip_contact", "d1_apr_n256", CheckKind::below, 0.03, 0.0, st,
-       "largest |p/p* - 1| within 2h of the contact (inside the zone at t = 0.2): measured 2.42% with the "
+      {"p_blip_contact_apr_1d", "p_blip_contact", "d1_apr_n256", CheckKind::below, 0.027, 0.0, st,
+       "largest |p/p* - 1| within 2h of the contact (inside the zone at t = 0.2): measured 2.10% with the "
        "defaults (1.50% without the child relaxation, 1.03% with number-density h) against uniform coarse "
-       "1.77% and fine 1.08%: the relaxed children near the contact raise it; bound +24%; an asymmetric "
+       "1.77% and fine 1.08%: the relaxed children near the contact raise it; bound +29%; an asymmetric "
        "split gives 3.30%, an asymmetric force 34.5%",
        {"apr_asymmetric_split", "break_symmetry"}},
       {"energy_apr_1d", "energy_drift", "d1_apr_n256", CheckKind::conservation_bound, 1e-4, 0.0, st,
        "splits conserve energy exactly and merges put mu/2 |dv|^2 into heat; what is left is leapfrog error "
-       "of the relaxing children: measured 7.6e-5 (1.97e-4 with number-density h; uniform coarse 4.3e-5); "
-       "bound 1.32x; an asymmetric split gives 1.11e-4",
+       "of the relaxing children: measured 6.8e-5 (1.97e-4 with number-density h; uniform coarse 4.3e-5); "
+       "bound 1.47x; an asymmetric split gives 1.11e-4",
        {"apr_asymmetric_split", "break_symmetry"}},
   };
   return p;

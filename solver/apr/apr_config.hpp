@@ -56,6 +56,8 @@ struct AprConfig {
   // so each pair keeps its centre of mass (momentum and angular momentum are untouched). 0: off.
   int relax_iterations = 0;
   double relax_factor = 0.1;
+  // Children whose kernel sees |grad rho| h / rho above this are not shifted (see apr_relax.hpp).
+  double relax_gradient_limit = INFINITY;
   // Kernel used by the relaxation's density estimate (Apr<D> copies the simulation's).
   kernels::KernelKind kernel = kernels::KernelKind::quintic;
   // Test-only: injected defects (Apr<D> copies the simulation's); all off in production.

@@ -44,6 +44,9 @@ void relax_children(ParticleSet<D>& p, const Box<D>& box, const AprConfig<D>& cf
         rho += p.mass[j] * K::w(r, p.h[i]);
         grad += p.mass[j] * K::dw(r, p.h[i]) / r * dx;
       }
+      // A resolved density gradient (|grad rho| h / rho above relax_gradient_limit: a shock or
+      // contact, not a split's arrangement error of a few per cent) is flow, not noise: no shift.
+      if (grad.norm() * p.h[i] > cfg.relax_gradient_limit * rho) return Vec<D>::Zero().eval();
       Vec<D> s = -cfg.relax_factor * p.h[i] * p.h[i] * grad / rho;
       const double cap = 0.1 * p.h[i];
       if (s.norm() > cap) s *= cap / s.norm();

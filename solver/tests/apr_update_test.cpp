@@ -4,6 +4,8 @@
 
 #include <random>
 
+#include "solver/apr/apr_relax.hpp"
+#include "solver/apr/apr_split.hpp"
 #include "solver/apr/apr_update.hpp"
 #include "solver/tests/test_util.hpp"
 
@@ -181,4 +183,57 @@ TEST(AprUpdate, HRampIsOffInNestedShells) {
     fine += p.level[i] > 0;
   }
   EXPECT_GT(fine, 0);
+}
+
+// Child relaxation (apr_relax.hpp): pairs keep their centre of mass exactly; no child moves more
+// than a quarter of its pair's separation; children that see a resolved gradient stay put.
+TEST(AprRelax, KeepsCentresCapsMovesAndSparesResolvedGradients) {
+  Box<2> box;
+  box.periodic = {true, true};
+  auto scene = [&](double jump) {
+    ParticleSet<2> p;
+    test_util::fill_lattice(p, box, 32, 1.0, 1.0, 1.0);
+    for (std::size_t i = 0; i < p.size(); ++i)  // a density jump at x = 0.5: lighter particles right
+      if (p.pos[i][0] > 0.5) p.mass[i] /= jump;
+    p.enable_apr();
+    return p;
+  };
+  auto relax = [&](ParticleSet<2>& p, double limit) {
+    AprConfig<2> cfg;
+    AprRegion<2> r;
+    r.centre = Vec<2>(0.5, 0.5);
+    r.inner_radius = 0.2;
+    cfg.regions.push_back(r);
+    cfg.split_nn_factor = 0.5;
+    cfg.split_h_factor = 1.0;
+    cfg.relax_iterations = 50;
+    cfg.relax_factor = 1.0;
+    cfg.relax_gradient_limit = limit;
+    std::vector<std::array<std::size_t, 2>> leaves;
+    const AprZones<2> zones(cfg, box, std::vector<Vec<2>>{r.centre});
+    split_particles<2>(p, box, zones, cfg, nullptr, nullptr, &leaves);
+    std::vector<Vec<2>> before;
+    for (const auto& [a, b] : leaves) before.push_back(0.5 * (p.pos[a] + p.pos[b]));
+    std::vector<double> sep;
+    for (const auto& [a, b] : leaves) sep.push_back((p.pos[a] - p.pos[b]).norm());
+    std::vector<Vec<2>> placed;
+    for (const auto& [a, b] : leaves) placed.push_back(p.pos[a]);
+    relax_children(p, box, cfg, leaves);
+    double moved_max = 0.0, ratio_max = 0.0;  // moved_max: children within 1.5 h of the jump
+    for (std::size_t k = 0; k < leaves.size(); ++k) {
+      const auto [a, b] = leaves[k];
+      EXPECT_NEAR((0.5 * (p.pos[a] + p.pos[b]) - before[k]).norm(), 0.0, 1e-15);
+      const double moved = (p.pos[a] - placed[k]).norm();
+      if (std::abs(placed[k][0] - 0.5) < 1.5 * p.h[a]) moved_max = std::max(moved_max, moved);
+      ratio_max = std::max(ratio_max, moved / sep[k]);
+    }
+    EXPECT_LE(ratio_max, 0.25 + 1e-12);
+    return moved_max;
+  };
+  ParticleSet<2> a = scene(4.0), b = scene(4.0);
+  // Without a limit the jump pulls the children next to it; with the limit they stay put.
+  const double free_move = relax(a, 1e30);
+  const double limited_move = relax(b, 0.1);
+  EXPECT_GT(free_move, 0.1 * (1.0 / 32) * 0.5);
+  EXPECT_EQ(limited_move, 0.0);
 }

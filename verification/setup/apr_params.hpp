@@ -23,7 +23,9 @@ namespace aprsph::verification {
 //   and is worse combined with the ramp;
 // - in 1D the Thomas & Couchman force gradient (peak_gradient, resolve_apr_defaults): with the
 //   ramp a 1D fine particle has h = 2 fine spacings, where the quintic pairs;
-// - 20 relaxation iterations of new children (factor 0.3): 3D blip 4.1 -> 2.6%.
+// - 20 relaxation iterations of new children (factor 0.3): 3D blip 4.1 -> 2.6%; children that
+//   see a resolved gradient (|grad rho| h / rho > 0.1) are left alone (Sod: contact pressure blip
+//   2.42 -> 2.10%, L1(rho) outside the zone 3.80e-3 -> 3.46e-3; the static boxes unchanged).
 inline void declare_apr_params(ParamSet& p, long levels = 0, double radius = 0.25, double centre_x = 0.5,
                                double buffer = 0.02) {
   using P = ParamSet;
@@ -45,6 +47,8 @@ inline void declare_apr_params(ParamSet& p, long levels = 0, double radius = 0.2
             P::in_range(1.0, 2.0));
   p.declare("apr.relax_iterations", 20L, "shifting iterations applied to new children only (0: none)",
             P::in_range(0, 50));
+  p.declare("apr.relax_gradient_limit", 0.1,
+            "children seeing |grad rho| h / rho above this are not relaxed (a shock or contact)", P::greater_than(0.0));
   p.declare("apr.relax_factor", 0.3, "shift per iteration, dx = -relax_factor h^2 grad(rho)/rho",
             P::in_range(0.0, 1.0));
 }
@@ -96,6 +100,7 @@ AprConfig<D> apr_config_from(const ParamSet& p, const Box<D>& box) {
   c.h_ramp = p.real("apr.h_ramp");
   c.h_boost = p.real("apr.h_boost");
   c.relax_factor = p.real("apr.relax_factor");
+  c.relax_gradient_limit = p.real("apr.relax_gradient_limit");
   return c;
 }
 
