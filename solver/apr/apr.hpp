@@ -13,7 +13,8 @@ namespace aprsph {
 template <int D>
 class Apr : public StepModule<D> {
  public:
-  // Validation needs the box, so it runs at every update (cheap: a loop over the regions).
+  // Validation runs at every update (cheap: a loop over the regions), so changes made through
+  // config() are checked too.
   explicit Apr(AprConfig<D> cfg) : cfg_(std::move(cfg)) {}
 
   const char* name() const override { return "apr"; }

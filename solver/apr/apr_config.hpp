@@ -1,10 +1,10 @@
 // AprConfig<D>: every setting of adaptive particle refinement, with validation that names the bad field.
 #pragma once
+#include <cmath>
 #include <string>
 #include <vector>
 
 #include "solver/apr/apr_region.hpp"
-#include "solver/core/box.hpp"
 #include "solver/core/defects.hpp"
 #include "solver/core/error.hpp"
 #include "solver/kernels/kernels.hpp"
@@ -60,13 +60,28 @@ struct AprConfig {
 
   int default_level() const { return mode == AprMode::refine ? 0 : max_level; }
 
-  // Throws InputError naming the first bad field; `box` checks that zones fit periodic images.
-  void validate(const Box<D>& box) const {
+  // Throws InputError naming the first bad field.
+  //
+  // Zones are not bounded by the periodic lengths. AprRegion::depth tests the minimum-image
+  // distance r to the centre, which is the distance to the centre's nearest periodic image, so a
+  // zone of any radius R is the union of the sphere and its periodic images: in a periodic tube
+  // narrower than 2 R, a slab with curved caps that covers the whole cross-section where R exceeds
+  // the distance to the section's farthest point. Everything downstream uses that one test:
+  // - membership, and the split normal (the nearest image's radial direction: the union's outward
+  //   normal, except on the creases where two images meet, where it is one side's);
+  // - the merge buffer: growing every image by the buffer (refine mode) grows the union by exactly
+  //   the buffer; shrinking them (derefine) shrinks it by at least the buffer, i.e. merges less;
+  // - the h-ramp depth R - r: exact where the nearest boundary point lies on the nearest image's
+  //   sphere, an underestimate near a crease (the ramp reaches a little deeper there).
+  // What is ill-posed is a radius, shell width or buffer that is not finite: depth() forms
+  // inner_radius + (levels - k) shell_width +- margin, an infinite term gives 0 * inf or
+  // inf - inf = NaN, and NaN compares as "outside" (one level with shell_width = inf had no zone).
+  void validate() const {
     auto fail = [](const std::string& field, const std::string& why) {
       throw InputError("apr." + field + " " + why);
     };
     if (max_level < 1 || max_level > 60) fail("max_level", "must be in [1, 60] (mass ratio 2^max_level)");
-    if (!(buffer >= 0.0)) fail("buffer", "must be >= 0");
+    if (!(buffer >= 0.0 && std::isfinite(buffer))) fail("buffer", "must be finite and >= 0");
     if (!(split_h_factor > 0.0)) fail("split_h_factor", "must be > 0");
     // 0.5 r_nn puts 1D children exactly on the lattice of half the spacing.
     if (!(split_nn_factor > 0.0 && split_nn_factor <= 0.5)) fail("split_nn_factor", "must be in (0, 0.5]");
@@ -75,15 +90,14 @@ struct AprConfig {
     if (!(spin_radius_h > 0.0)) fail("spin_radius_h", "must be > 0");
     if (!(merge_radius_h > 0.0)) fail("merge_radius_h", "must be > 0");
     if (!(h_ramp >= 0.0)) fail("h_ramp", "must be >= 0");
-    const double half = 0.5 * box.min_periodic_length();
     for (std::size_t r = 0; r < regions.size(); ++r) {
       const auto& g = regions[r];
       const std::string f = "regions[" + std::to_string(r) + "].";
       if (g.levels < 1 || g.levels > max_level) fail(f + "levels", "must be in [1, max_level]");
-      if (!(g.inner_radius > 0.0)) fail(f + "inner_radius", "must be > 0");
+      if (!(g.inner_radius > 0.0 && std::isfinite(g.inner_radius))) fail(f + "inner_radius", "must be finite and > 0");
       if (g.levels > 1 && !(g.shell_width > 0.0)) fail(f + "shell_width", "must be > 0 with several levels");
-      if (!(g.outer_radius() + buffer < half))
-        fail(f + "inner_radius", "and shell_width: the outer zone plus buffer must be below half the periodic length");
+      if (!std::isfinite(g.shell_width))
+        fail(f + "shell_width", "must be finite, also with one level (0 * inf = NaN would empty the innermost zone)");
       if (g.kind == RegionKind::track_point && !g.point) fail(f + "point", "must be set for a track_point region");
       if (g.kind == RegionKind::track_particle && g.particle_id == 0)
         fail(f + "particle_id", "must be set for a track_particle region");

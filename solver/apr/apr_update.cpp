@@ -57,7 +57,7 @@ void set_h_scale(ParticleSet<D>& p, const AprZones<D>& zones, const AprConfig<D>
 template <int D>
 AprLedger apr_update(ParticleSet<D>& p, const Box<D>& box, AprConfig<D>& cfg, double time,
                      const NeighbourTree<D>* tree, const std::vector<int>* active) {
-  cfg.validate(box);
+  cfg.validate();
   if (!p.apr_enabled()) {
     p.enable_apr();
     std::fill(p.level.begin(), p.level.end(), static_cast<std::int8_t>(cfg.default_level()));

@@ -180,11 +180,9 @@ TEST(AprRegion, CentreOfMassAcrossPeriodicEdge) {
 }
 
 TEST(AprConfig, ValidationNamesTheBadField) {
-  Box<3> box;
-  box.periodic = {true, true, true};
   auto expect_field = [&](AprConfig<3> cfg, const std::string& field) {
     try {
-      cfg.validate(box);
+      cfg.validate();
       ADD_FAILURE() << "no error for " << field;
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
@@ -192,7 +190,7 @@ TEST(AprConfig, ValidationNamesTheBadField) {
   };
   AprConfig<3> good;
   good.regions.push_back(region<3>(Vec<3>::Constant(0.5), 0.1, 0.1, 2));
-  EXPECT_NO_THROW(good.validate(box));
+  EXPECT_NO_THROW(good.validate());
   auto c = good;
   c.max_level = 0;
   expect_field(c, "max_level");
@@ -209,8 +207,20 @@ TEST(AprConfig, ValidationNamesTheBadField) {
   c.regions[0].shell_width = 0.0;
   expect_field(c, "regions[0].shell_width");
   c = good;
+  c.regions[0].inner_radius = INFINITY;
+  expect_field(c, "regions[0].inner_radius");
+  c = good;
+  c.regions[0].levels = 1;
+  c.regions[0].shell_width = INFINITY;  // unused with one level, but 0 * inf = NaN in depth()
+  expect_field(c, "regions[0].shell_width");
+  c = good;
+  c.buffer = INFINITY;
+  expect_field(c, "buffer");
+  // Wider than half the periodic box: valid, the zone is the union of the sphere and its images
+  // (AprRegion.WideZoneInAThinPeriodicTubeIsASlab).
+  c = good;
   c.regions[0].inner_radius = 0.45;
-  expect_field(c, "regions[0].inner_radius");  // wider than half the periodic box
+  EXPECT_NO_THROW(c.validate());
   c = good;
   c.regions[0].kind = RegionKind::track_point;
   expect_field(c, "regions[0].point");
@@ -221,5 +231,5 @@ TEST(AprConfig, ValidationNamesTheBadField) {
   c.max_level = 12;
   c.regions[0].levels = 12;
   c.regions[0].shell_width = 0.01;
-  EXPECT_NO_THROW(c.validate(box));
+  EXPECT_NO_THROW(c.validate());
 }

@@ -210,3 +210,173 @@ TEST(AprSplit, SameInputSameBits) {
   EXPECT_EQ(a.id, b.id);
   EXPECT_EQ(a.level, b.level);
 }
+
+namespace {
+
+// A tube open in x ([-0.5, 0.5]) and periodic in y and z, 0.08 wide (Phantom's 3D Sod tube at
+// nx = 128 is 0.081 x 0.077), with a zone of radius 0.15 about (0.1, 0.04, 0.04): R is almost four
+// half-widths, so the sphere and its periodic images make a slab with curved caps.
+constexpr double kTubeWidth = 0.08, kSlabRadius = 0.15;
+const Vec<3> kSlabCentre(0.1, 0.04, 0.04);
+
+Box<3> thin_tube() {
+  Box<3> box;
+  box.lo = Vec<3>(-0.5, 0.0, 0.0);
+  box.hi = Vec<3>(0.5, kTubeWidth, kTubeWidth);
+  box.periodic = {false, true, true};
+  return box;
+}
+
+AprConfig<3> slab_zone() {
+  AprConfig<3> cfg;
+  AprRegion<3> r;
+  r.centre = kSlabCentre;
+  r.inner_radius = kSlabRadius;
+  r.levels = 1;
+  cfg.regions.push_back(r);
+  cfg.max_level = 1;
+  cfg.buffer = 0.02;
+  return cfg;
+}
+
+// The images of the centre by brute force: the one nearest x (two images each way is plenty).
+Vec<3> nearest_image(const Vec<3>& x, const Vec<3>& c) {
+  Vec<3> best = c;
+  for (int a = -2; a <= 2; ++a)
+    for (int b = -2; b <= 2; ++b) {
+      const Vec<3> img = c + Vec<3>(0.0, a * kTubeWidth, b * kTubeWidth);
+      if ((x - img).norm() < (x - best).norm()) best = img;
+    }
+  return best;
+}
+
+// 100 x 8 x 8 particles at spacing 0.01, jittered and shifted so that a row sits 1e-4 above the
+// periodic edges in y and z (children of those parents wrap), with random v, u and masses.
+ParticleSet<3> tube_particles(unsigned seed, const Box<3>& box) {
+  ParticleSet<3> p;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double dx = 0.01;
+  for (int i = 0; i < 100; ++i)
+    for (int j = 0; j < 8; ++j)
+      for (int k = 0; k < 8; ++k) {
+        Vec<3> x(-0.495 + i * dx, 1e-4 + j * dx, 1e-4 + k * dx);
+        if (j > 0 && k > 0)
+          for (int a = 0; a < 3; ++a) x[a] += 0.2 * dx * u(rng);
+        box.wrap(x);
+        p.append(x, Vec<3>(u(rng), u(rng), u(rng)), 1e-6 * (1.0 + 0.5 * u(rng)), 1.2 * dx, 1.5 + u(rng));
+      }
+  return p;
+}
+
+}  // namespace
+
+// A zone wider than half the periodic lengths is the union of the sphere and its images: inside
+// exactly where some image is within R, the whole cross-section inside where even its farthest
+// point (half-diagonal 0.057 from the axis) is, nothing beyond R along x; normals are radial from
+// the nearest image.
+TEST(AprSplit, WideZoneInAThinPeriodicTubeIsASlab) {
+  const Box<3> box = thin_tube();
+  const AprConfig<3> cfg = slab_zone();
+  EXPECT_NO_THROW(cfg.validate());
+  const AprZones<3> zones(cfg, box, {kSlabCentre});
+  const double half_diagonal = std::sqrt(0.5) * kTubeWidth;
+  const double full = std::sqrt(kSlabRadius * kSlabRadius - half_diagonal * half_diagonal);  // 0.139
+  std::mt19937_64 rng(31);
+  long in_cap = 0, out_cap = 0, normals = 0;
+  for (int s = 0; s < 20000; ++s) {
+    const Vec<3> x = test_util::random_point(rng, box);
+    const Vec<3> img = nearest_image(x, kSlabCentre);
+    const bool inside = (x - img).norm() < kSlabRadius;
+    Vec<3> n;
+    ASSERT_EQ(zones.target(x, 0.0, &n), inside ? 1 : 0) << x.transpose();
+    const double ax = std::abs(x[0] - kSlabCentre[0]);
+    if (ax < full) {
+      EXPECT_TRUE(inside) << x.transpose();
+    }
+    if (ax >= kSlabRadius) {
+      EXPECT_FALSE(inside) << x.transpose();
+    }
+    if (ax >= full && ax < kSlabRadius) ++(inside ? in_cap : out_cap);
+    if (ax > 0.5 * kSlabRadius) {  // away from the centre plane the nearest image is unique
+      EXPECT_LE((n - (x - img).normalized()).norm(), 1e-12) << x.transpose();
+      ++normals;
+    }
+  }
+  EXPECT_GT(in_cap, 50);  // the caps are curved: partly inside, partly outside
+  EXPECT_GT(out_cap, 50);
+  EXPECT_GT(normals, 5000);
+  // The merge hysteresis grows the union by the buffer: on the axis the cap moves from R to R + b.
+  EXPECT_EQ(zones.target(Vec<3>(0.1 + kSlabRadius + 0.5 * cfg.buffer, 0.04, 0.04), cfg.buffer), 1);
+  EXPECT_EQ(zones.target(Vec<3>(0.1 + kSlabRadius + 1.5 * cfg.buffer, 0.04, 0.04), cfg.buffer), 0);
+}
+
+// Splits in the slab conserve mass exactly and momentum and energy to round-off, with every child
+// pair centred on its parent across the periodic edges and lying along the boundary (normal to
+// the nearest image's radius); moving the zone away merges them back, again conserving.
+TEST(AprSplit, SplitsAndMergesInAPeriodicSlabConserve) {
+  const Box<3> box = thin_tube();
+  AprConfig<3> cfg = slab_zone();
+  auto p = tube_particles(41, box);
+  const std::size_t n0 = p.size();
+  std::map<ParticleId, Vec<3>> parent_x;
+  std::map<ParticleId, double> parent_m;
+  long in_zone = 0;
+  for (std::size_t i = 0; i < n0; ++i) {
+    parent_x[p.id[i]] = p.pos[i];
+    parent_m[p.id[i]] = p.mass[i];
+    in_zone += (p.pos[i] - nearest_image(p.pos[i], kSlabCentre)).norm() < kSlabRadius;
+  }
+  ASSERT_GT(in_zone, 1500);  // about 30 of the 100 slices, 64 particles each
+  const AprTotals a = apr_totals(p);
+  const AprLedger l = apr_update(p, box, cfg, 0.0);
+  const AprTotals b = apr_totals(p);
+  EXPECT_EQ(l.splits, in_zone);
+  EXPECT_EQ(l.merges, 0);
+  ASSERT_EQ(p.size(), n0 + in_zone);
+  std::map<ParticleId, double> child_m;
+  std::map<ParticleId, Vec<3>> offset_sum;
+  long wrapped = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (int k = 1; k < 3; ++k) {
+      EXPECT_GE(p.pos[i][k], box.lo[k]);
+      EXPECT_LT(p.pos[i][k], box.hi[k]);
+    }
+    if (p.level[i] == 0) continue;
+    const Vec<3> x0 = parent_x.at(p.parent_id[i]);
+    child_m[p.parent_id[i]] += p.mass[i];
+    const Vec<3> off = box.separation(p.pos[i], x0);
+    wrapped += (p.pos[i] - x0).norm() > 0.5 * kTubeWidth;
+    auto it = offset_sum.try_emplace(p.parent_id[i], Vec<3>::Zero()).first;
+    it->second += off;
+    const Vec<3> n = (x0 - nearest_image(x0, kSlabCentre)).normalized();
+    EXPECT_LE(std::abs(off.normalized().dot(n)), 1e-9);
+  }
+  EXPECT_GT(wrapped, 0);  // some children crossed a periodic edge
+  ASSERT_EQ(child_m.size(), static_cast<std::size_t>(in_zone));
+  for (const auto& [id, m] : child_m) EXPECT_EQ(m, parent_m.at(id)) << "parent " << id;
+  for (const auto& [id, s] : offset_sum) EXPECT_LE(s.norm(), 4 * kEps) << "parent " << id;  // rounding of x +- d/2 t
+  EXPECT_LE(std::abs(b.mass - a.mass), 2 * kEps * a.mass);
+  for (int k = 0; k < 3; ++k) EXPECT_LE(std::abs(b.momentum[k] - a.momentum[k]), 1e-14 * a.momentum_scale);
+  EXPECT_LE(std::abs(b.kinetic - a.kinetic), 1e-14 * a.kinetic);
+  EXPECT_LE(std::abs(b.thermal - a.thermal), 1e-14 * a.thermal);
+
+  // The zone moves to x = -0.35 (its slab spans [-0.5, -0.2]): the old slab's children merge
+  // (energy-conserving merges: kinetic + thermal stays), the new slab splits. Measured: 1785 of
+  // the 1879 pairs merge in three updates, and further updates add almost none; the merge tree
+  // bisects unwrapped coordinates, so it never pairs particles across a periodic edge (the same
+  // particles with y and z open: 1872).
+  cfg.regions[0].centre[0] = -0.35;
+  long merges = 0;
+  for (int s = 0; s < 3; ++s) merges += apr_update(p, box, cfg, 0.0).merges;
+  const AprTotals c = apr_totals(p);
+  EXPECT_GT(merges, in_zone * 9 / 10);
+  EXPECT_LE(std::abs(c.mass - a.mass), 4 * kEps * a.mass);
+  for (int k = 0; k < 3; ++k) EXPECT_LE(std::abs(c.momentum[k] - a.momentum[k]), 1e-14 * a.momentum_scale);
+  EXPECT_LE(std::abs(c.kinetic + c.thermal - a.kinetic - a.thermal), 1e-13 * (a.kinetic + a.thermal));
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (int k = 1; k < 3; ++k) {
+      EXPECT_GE(p.pos[i][k], box.lo[k]);
+      EXPECT_LT(p.pos[i][k], box.hi[k]);
+    }
+}
