@@ -9,6 +9,7 @@
 // uniform tubes at the coarse and at the fine spacing (2x finer, 2^d more particles): the errors
 // over the tube and inside the zone against the cost tell whether APR buys the fine accuracy
 // where it is wanted for less (the target: in-zone error within 10% of the fine run).
+// In 3D the zone is wider than the periodic tube, so it is a slab across it (see runs()).
 #include <cmath>
 
 #include "reference/analytic/riemann.hpp"
@@ -169,12 +170,26 @@ RunSpec run(const std::string& label, long dim, long nx) {
 
 // Phantom's own 3D shock-tube setup (gamma = 5/3, 128 x 24 x 24 left, 64 x 12 x 12 right, 82,944
 // particles) with its two usual kernels, for the side-by-side comparison in the full tier.
+std::vector<std::string> phantom_settings(const std::string& kernel, double h_fact) {
+  return {"gamma=1.6666666666666667", "kernel=" + kernel, "h_fact=" + std::to_string(h_fact)};
+}
+
 RunSpec phantom(const std::string& kernel, double h_fact) {
   RunSpec r = run("d3_phantom_" + kernel, 3, 128);
-  r.variant = "phantom_setup_3d";
-  r.overrides.push_back("gamma=1.6666666666666667");
-  r.overrides.push_back("kernel=" + kernel);
-  r.overrides.push_back("h_fact=" + std::to_string(h_fact));
+  r.variant = "phantom_setup_3d_" + kernel;
+  for (const auto& o : phantom_settings(kernel, h_fact)) r.overrides.push_back(o);
+  return r;
+}
+
+// Phantom's setup with Wendland C2 (as phantom("wendland2", 1.3)) at nx, with `levels` APR levels
+// and further overrides.
+RunSpec phantom_c2(const std::string& label, const std::string& variant, long nx, long levels,
+                   const std::vector<std::string>& more = {}) {
+  RunSpec r = run(label, 3, nx);
+  r.variant = variant;
+  for (const auto& o : phantom_settings("wendland2", 1.3)) r.overrides.push_back(o);
+  if (levels > 0) r.overrides.push_back("apr.levels=" + std::to_string(levels));
+  r.overrides.insert(r.overrides.end(), more.begin(), more.end());
   return r;
 }
 
@@ -197,6 +212,37 @@ std::vector<RunSpec> apr_comparison(long dim, long nx) {
   return {coarse, fine, apr, apr_its};
 }
 
+// 3D APR comparisons, all in Phantom's setup with Wendland C2. The zone is wider than the
+// periodic tube (16 rows of the left lattice across up to nx = 64, 24 at 128), so with its periodic
+// images it is a slab across the tube whose caps bulge by R - sqrt(R^2 - w^2), w the half-diagonal
+// of the cross-section (AprConfig::validate); "covered" below is where the slab spans the whole
+// cross-section. Zone errors of the uniform runs use the same geometry.
+// - Wide zone, centre 0.05 and radius 0.25, for the nx = 32 tube (0.22 x 0.20, w = 0.149), where
+//   1D's radius 0.15 would cover the cross-section only within 0.019 of the centre: covered for x
+//   in [-0.15, 0.25], [-0.20, 0.30] on the axis; the shock leaves at t = 0.14-0.16, the contact
+//   and the rarefaction tail stay in, the rarefaction head leaves by t = 0.16. Uniform 32 and
+//   APR 32 (4 and 11 s on 2 cores) from the smoke tier on, uniform 64 (the fine run, 17 s) from
+//   standard.
+// - 1D's zone (centre 0.1, radius 0.15, the defaults) in the full tier: covered for x in
+//   [-0.03, 0.23] at nx = 64 (w = 0.074) and [-0.04, 0.24] at 128 (w = 0.056). Uniform 64, APR 64,
+//   Phantom's own tube (d3_phantom_wendland2, the fine run of APR 64), APR 128 (the issue's
+//   configuration), and APR 128 with the h ramp and mass-based h. The fine run of APR 128 (nx = 256,
+//   663,552 particles) is left out: 16x the updates of the 135 s uniform 128, about 36 min.
+std::vector<RunSpec> apr_comparison_3d(Tier t) {
+  const std::vector<std::string> wide{"apr.centre_x=0.05", "apr.radius=0.25"};
+  const std::vector<std::string> ramp{"apr.h_ramp=8", "number_density_h=false"};
+  std::vector<RunSpec> v{phantom_c2("d3_wide_coarse_n32", "uniform_3d_wide", 32, 0, wide),
+                         phantom_c2("d3_wide_apr_n32", "apr_3d_wide", 32, 1, wide)};
+  if (t == Tier::smoke) return v;
+  v.push_back(phantom_c2("d3_wide_fine_n64", "uniform_3d_wide", 64, 0, wide));
+  if (t == Tier::standard) return v;
+  v.push_back(phantom_c2("d3_phantom_wendland2_n64", "phantom_setup_3d_wendland2", 64, 0));
+  v.push_back(phantom_c2("d3_phantom_wendland2_apr_n64", "apr_3d_phantom", 64, 1));
+  v.push_back(phantom_c2("d3_phantom_wendland2_apr", "apr_3d_phantom", 128, 1));
+  v.push_back(phantom_c2("d3_phantom_wendland2_apr_ramp", "apr_3d_phantom_ramp", 128, 1, ramp));
+  return v;
+}
+
 std::vector<RunSpec> uniform_runs(Tier t) {
   switch (t) {
     case Tier::smoke: return {run("d1_n256", 1, 256), run("d1_n512", 1, 512), run("d3_n32", 3, 32)};
@@ -215,9 +261,8 @@ std::vector<RunSpec> runs(Tier t) {
   std::vector<RunSpec> v = uniform_runs(t);
   auto add = [&v](const std::vector<RunSpec>& more) { v.insert(v.end(), more.begin(), more.end()); };
   add(apr_comparison(1, 256));
-  // No 3D comparison: APR zones are spheres and must fit half the periodic width, 0.054 in the
-  // 3D tube at nx = 32 (radius + buffer < 0.054 leaves no zone worth the name). A slab zone
-  // needs a new region kind in solver/apr.
+  // 3D: a zone wider than the periodic tube is a slab across it (its periodic images overlap).
+  add(apr_comparison_3d(t));
   if (t == Tier::full) add(apr_comparison(1, 512));
   return v;
 }
