@@ -328,6 +328,29 @@ APRSPH_PROBLEM(sod_shock) {
        "an asymmetric split gives 4.0e-4 (only 4 merges by t = 0.2, so a merge without the energy fix is not "
        "seen here)",
        {"apr_asymmetric_split", "break_symmetry"}},
+      // 3D APR in Phantom's setup at nx = 32, the wide zone (slab across the tube, covered for x in
+      // [-0.15, 0.25]) against uniform coarse (32) and fine (64, standard tier) tubes. Deterministic:
+      // the same bits with 1 and 2 threads.
+      {"rho_l1_zone_apr_3d", "rho_l1_zone", "d3_wide_apr_n32", CheckKind::below, 0.0245, 0.0, st,
+       "3D in-zone L1(rho) of APR: measured 2.09e-2 against uniform coarse 2.45e-2 and fine 1.40e-2; the "
+       "issue's target (within 10% of fine, 1.54e-2) is NOT met; bound: the coarse tube's value (APR must "
+       "improve inside the zone); an asymmetric force gives 6.0e-2 (an asymmetric split 2.19e-2 and a 5% "
+       "kernel-gradient error 1.90e-2 stay below it)",
+       {"break_symmetry"}},
+      {"rho_l1_outside_apr_3d", "rho_l1_outside", "d3_wide_apr_n32", CheckKind::below, 0.012, 0.0, st,
+       "3D L1(rho) outside the zone: measured 1.08e-2 against the uniform coarse 9.37e-3, so 'must not "
+       "degrade outside' is NOT met (+15%; 9.06e-3 with h_ramp 8 and mass-based h); regression gate at "
+       "measured +11%; an asymmetric split gives 1.32e-2, a 5% kernel-gradient error 1.28e-2",
+       {"apr_asymmetric_split", "kernel_norm", "break_symmetry"}},
+      {"v_l1_outside_apr_3d", "v_l1_outside", "d3_wide_apr_n32", CheckKind::below, 0.022, 0.0, st,
+       "3D L1(v) outside the zone: measured 2.00e-2 against the uniform coarse 1.90e-2 (+5%); bound: measured "
+       "+10%; an asymmetric split gives 2.41e-2, a 5% kernel-gradient error 3.05e-2",
+       {"apr_asymmetric_split", "kernel_norm", "break_symmetry"}},
+      {"energy_apr_3d", "energy_drift", "d3_wide_apr_n32", CheckKind::conservation_bound, 4e-4, 0.0, st,
+       "3D APR total energy at t = 0.2: measured 1.16e-5, but up to 2.0e-4 during the run, as the uniform "
+       "coarse tube's 2.03e-4 (leapfrog error); bound twice the uniform's; an asymmetric split gives 1.55e-3, "
+       "an asymmetric force 0.12",
+       {"apr_asymmetric_split", "break_symmetry"}},
   };
   return p;
 }
