@@ -216,18 +216,20 @@ std::vector<RunSpec> apr_comparison(long dim, long nx) {
 // periodic tube (16 rows of the left lattice across up to nx = 64, 24 at 128), so with its periodic
 // images it is a slab across the tube whose caps bulge by R - sqrt(R^2 - w^2), w the half-diagonal
 // of the cross-section (AprConfig::validate); "covered" below is where the slab spans the whole
-// cross-section. Zone errors of the uniform runs use the same geometry.
+// cross-section. Zone errors of the uniform runs use the same geometry. Up to nx = 64 the tube keeps
+// its 16 rows, so the fine run of nx = 32 is a tube half as wide with only twice the particles.
 // - Wide zone, centre 0.05 and radius 0.25, for the nx = 32 tube (0.22 x 0.20, w = 0.149), where
 //   1D's radius 0.15 would cover the cross-section only within 0.019 of the centre: covered for x
-//   in [-0.15, 0.25], [-0.20, 0.30] on the axis; the shock leaves at t = 0.14-0.16, the contact
-//   and the rarefaction tail stay in, the rarefaction head leaves by t = 0.16. Uniform 32 and
-//   APR 32 (4 and 11 s on 2 cores) from the smoke tier on, uniform 64 (the fine run, 17 s) from
-//   standard.
+//   in [-0.15, 0.25] ([-0.19, 0.29] in the fine tube), [-0.20, 0.30] on the axis; the shock leaves
+//   at t = 0.14-0.16, the contact and the rarefaction tail stay in, the rarefaction head leaves by
+//   t = 0.16. Uniform 32 and APR 32 (4 and 11 s on 2 cores) from the smoke tier on, uniform 64 (the
+//   fine run, 17 s) from standard.
 // - 1D's zone (centre 0.1, radius 0.15, the defaults) in the full tier: covered for x in
 //   [-0.03, 0.23] at nx = 64 (w = 0.074) and [-0.04, 0.24] at 128 (w = 0.056). Uniform 64, APR 64,
 //   Phantom's own tube (d3_phantom_wendland2, the fine run of APR 64), APR 128 (the issue's
 //   configuration), and APR 128 with the h ramp and mass-based h. The fine run of APR 128 (nx = 256,
-//   663,552 particles) is left out: 16x the updates of the 135 s uniform 128, about 36 min.
+//   663,552 particles) is left out: 16x the updates of uniform 128 (98-135 s on 2 shared cores),
+//   26-36 min.
 std::vector<RunSpec> apr_comparison_3d(Tier t) {
   const std::vector<std::string> wide{"apr.centre_x=0.05", "apr.radius=0.25"};
   const std::vector<std::string> ramp{"apr.h_ramp=8", "number_density_h=false"};
