@@ -9,6 +9,7 @@
 // uniform tubes at the coarse and at the fine spacing (2x finer, 2^d more particles): the errors
 // over the tube and inside the zone against the cost tell whether APR buys the fine accuracy
 // where it is wanted for less (the target: in-zone error within 10% of the fine run).
+// In 3D the zone is wider than the periodic tube, so it is a slab across it (see runs()).
 #include <cmath>
 
 #include "reference/analytic/riemann.hpp"
@@ -169,12 +170,26 @@ RunSpec run(const std::string& label, long dim, long nx) {
 
 // Phantom's own 3D shock-tube setup (gamma = 5/3, 128 x 24 x 24 left, 64 x 12 x 12 right, 82,944
 // particles) with its two usual kernels, for the side-by-side comparison in the full tier.
+std::vector<std::string> phantom_settings(const std::string& kernel, double h_fact) {
+  return {"gamma=1.6666666666666667", "kernel=" + kernel, "h_fact=" + std::to_string(h_fact)};
+}
+
 RunSpec phantom(const std::string& kernel, double h_fact) {
   RunSpec r = run("d3_phantom_" + kernel, 3, 128);
-  r.variant = "phantom_setup_3d";
-  r.overrides.push_back("gamma=1.6666666666666667");
-  r.overrides.push_back("kernel=" + kernel);
-  r.overrides.push_back("h_fact=" + std::to_string(h_fact));
+  r.variant = "phantom_setup_3d_" + kernel;
+  for (const auto& o : phantom_settings(kernel, h_fact)) r.overrides.push_back(o);
+  return r;
+}
+
+// Phantom's setup with Wendland C2 (as phantom("wendland2", 1.3)) at nx, with `levels` APR levels
+// and further overrides.
+RunSpec phantom_c2(const std::string& label, const std::string& variant, long nx, long levels,
+                   const std::vector<std::string>& more = {}) {
+  RunSpec r = run(label, 3, nx);
+  r.variant = variant;
+  for (const auto& o : phantom_settings("wendland2", 1.3)) r.overrides.push_back(o);
+  if (levels > 0) r.overrides.push_back("apr.levels=" + std::to_string(levels));
+  r.overrides.insert(r.overrides.end(), more.begin(), more.end());
   return r;
 }
 
@@ -197,6 +212,40 @@ std::vector<RunSpec> apr_comparison(long dim, long nx) {
   return {coarse, fine, apr, apr_its};
 }
 
+// 3D APR comparisons, all in Phantom's setup with Wendland C2. The zone is wider than the
+// periodic tube (16 rows of the left lattice across up to nx = 64, 24 at 128), so with its periodic
+// images it is a slab across the tube whose caps bulge by R - sqrt(R^2 - w^2), w the half-diagonal
+// of the cross-section (AprConfig::validate); "covered" below is where the slab spans the whole
+// cross-section. Zone errors of the uniform runs use the same geometry. Up to nx = 64 the tube keeps
+// its 16 rows, so the fine run of nx = 32 is a tube half as wide with only twice the particles.
+// - Wide zone, centre 0.05 and radius 0.25, for the nx = 32 tube (0.22 x 0.20, w = 0.149), where
+//   1D's radius 0.15 would cover the cross-section only within 0.019 of the centre: covered for x
+//   in [-0.15, 0.25] ([-0.19, 0.29] in the fine tube), [-0.20, 0.30] on the axis; the shock leaves
+//   at t = 0.14-0.16, the contact and the rarefaction tail stay in, the rarefaction head leaves by
+//   t = 0.16. Uniform 32 and APR 32 (4 and 11 s on 2 cores) from the smoke tier on, uniform 64 (the
+//   fine run, 17 s) from standard.
+// - 1D's zone (centre 0.1, radius 0.15, the defaults) in the full tier: covered for x in
+//   [-0.03, 0.23] at nx = 64 (w = 0.074) and [-0.04, 0.24] at 128 (w = 0.056). Uniform 64, APR 64,
+//   Phantom's own tube (d3_phantom_wendland2, the fine run of APR 64), APR 128 (the issue's
+//   configuration), and APR 128 with the previous defaults (number-density h). The fine run of APR 128 (nx = 256,
+//   663,552 particles) is left out: 16x the updates of uniform 128 (98-135 s on 2 shared cores),
+//   26-36 min.
+std::vector<RunSpec> apr_comparison_3d(Tier t) {
+  const std::vector<std::string> wide{"apr.centre_x=0.05", "apr.radius=0.25"};
+  // The previous defaults (number-density h, no ramp, no child relaxation), for comparison.
+  const std::vector<std::string> numberh{"apr.h_ramp=0", "number_density_h=true", "apr.relax_iterations=0"};
+  std::vector<RunSpec> v{phantom_c2("d3_wide_coarse_n32", "uniform_3d_wide", 32, 0, wide),
+                         phantom_c2("d3_wide_apr_n32", "apr_3d_wide", 32, 1, wide)};
+  if (t == Tier::smoke) return v;
+  v.push_back(phantom_c2("d3_wide_fine_n64", "uniform_3d_wide", 64, 0, wide));
+  if (t == Tier::standard) return v;
+  v.push_back(phantom_c2("d3_phantom_wendland2_n64", "phantom_setup_3d_wendland2", 64, 0));
+  v.push_back(phantom_c2("d3_phantom_wendland2_apr_n64", "apr_3d_phantom", 64, 1));
+  v.push_back(phantom_c2("d3_phantom_wendland2_apr", "apr_3d_phantom", 128, 1));
+  v.push_back(phantom_c2("d3_phantom_wendland2_apr_numberh", "apr_3d_phantom_numberh", 128, 1, numberh));
+  return v;
+}
+
 std::vector<RunSpec> uniform_runs(Tier t) {
   switch (t) {
     case Tier::smoke: return {run("d1_n256", 1, 256), run("d1_n512", 1, 512), run("d3_n32", 3, 32)};
@@ -215,9 +264,8 @@ std::vector<RunSpec> runs(Tier t) {
   std::vector<RunSpec> v = uniform_runs(t);
   auto add = [&v](const std::vector<RunSpec>& more) { v.insert(v.end(), more.begin(), more.end()); };
   add(apr_comparison(1, 256));
-  // No 3D comparison: APR zones are spheres and must fit half the periodic width, 0.054 in the
-  // 3D tube at nx = 32 (radius + buffer < 0.054 leaves no zone worth the name). A slab zone
-  // needs a new region kind in solver/apr.
+  // 3D: a zone wider than the periodic tube is a slab across it (its periodic images overlap).
+  add(apr_comparison_3d(t));
   if (t == Tier::full) add(apr_comparison(1, 512));
   return v;
 }
@@ -282,6 +330,30 @@ APRSPH_PROBLEM(sod_shock) {
        "splits conserve energy exactly and merges put mu/2 |dv|^2 into heat; what is left is leapfrog error "
        "of the relaxing children: measured 6.8e-5 (1.97e-4 with number-density h; uniform coarse 4.3e-5); "
        "bound 1.47x; an asymmetric split gives 1.11e-4",
+       {"apr_asymmetric_split", "break_symmetry"}},
+      // 3D APR in Phantom's setup at nx = 32, the wide zone (slab across the tube, covered for x in
+      // [-0.15, 0.25]) against uniform coarse (32) and fine (64, standard tier) tubes. Deterministic:
+      // the same bits with 1 and 2 threads.
+      {"rho_l1_zone_apr_3d", "rho_l1_zone", "d3_wide_apr_n32", CheckKind::below, 0.0245, 0.0, st,
+       "3D in-zone L1(rho) of APR: measured 2.13e-2 with the defaults (2.09e-2 with number-density h) "
+       "against uniform coarse 2.45e-2 and fine 1.40e-2; the issue's target (within 10% of fine, 1.54e-2) is "
+       "NOT met; bound: the coarse tube's value (APR must improve inside the zone); an asymmetric force "
+       "gives 6.0e-2 (an asymmetric split and a 5% kernel-gradient error stay below it)",
+       {"break_symmetry"}},
+      {"rho_l1_outside_apr_3d", "rho_l1_outside", "d3_wide_apr_n32", CheckKind::below, 0.0094, 0.0, st,
+       "3D L1(rho) outside the zone: measured 8.98e-3 with the defaults against the uniform coarse 9.37e-3 "
+       "(1.08e-2 with number-density h: the h ramp made 'must not degrade outside' hold); bound: the coarse "
+       "tube's value; an asymmetric split gives 1.13e-2, a 5% kernel-gradient error 1.18e-2",
+       {"apr_asymmetric_split", "kernel_norm", "break_symmetry"}},
+      {"v_l1_outside_apr_3d", "v_l1_outside", "d3_wide_apr_n32", CheckKind::below, 0.019, 0.0, st,
+       "3D L1(v) outside the zone: measured 1.84e-2 with the defaults against the uniform coarse 1.90e-2 "
+       "(2.00e-2 with number-density h); bound: the coarse tube's value; an asymmetric split gives 2.22e-2, a "
+       "5% kernel-gradient error 3.05e-2",
+       {"apr_asymmetric_split", "kernel_norm", "break_symmetry"}},
+      {"energy_apr_3d", "energy_drift", "d3_wide_apr_n32", CheckKind::conservation_bound, 4e-4, 0.0, st,
+       "3D APR total energy at t = 0.2: measured 9.9e-5 with the defaults, the uniform coarse tube's "
+       "leapfrog error reaching 2.0e-4 during the run; bound twice that; an asymmetric split gives 5.9e-4, "
+       "an asymmetric force 0.12",
        {"apr_asymmetric_split", "break_symmetry"}},
   };
   return p;
