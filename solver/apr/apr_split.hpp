@@ -55,12 +55,12 @@ double nearest_neighbour_distance(const NeighbourTree<D>& tree, const Vec<D>& x,
 // Splits particle i once: i becomes the first child in place, the second is appended. The children
 // carry half the mass, the parent's velocity, u, acc, dudt, alpha (so momentum, kinetic and thermal
 // energy are unchanged) and h_child = h 2^(-1/D) (same density, h = h_fact (m/rho)^(1/D)).
-// Returns the index of the second child; `d` is the separation between the children.
+// Returns the index of the second child; `d` is the separation between the children, along the
+// unit vector `t`.
 template <int D>
-std::size_t split_once(ParticleSet<D>& p, const Box<D>& box, std::size_t i, const Vec<D>& normal, double d,
+std::size_t split_once(ParticleSet<D>& p, const Box<D>& box, std::size_t i, const Vec<D>& t, double d,
                        bool asymmetric_defect = false) {
   const ParticleId parent = p.id[i];
-  const Vec<D> t = split_direction<D>(normal, parent);
   const Vec<D> x = p.pos[i];
   const std::size_t b = p.append_copy(i);
   const double m_child = 0.5 * p.mass[i];  // exact: halving only changes the exponent
@@ -83,19 +83,40 @@ std::size_t split_once(ParticleSet<D>& p, const Box<D>& box, std::size_t i, cons
   return b;
 }
 
+// Direction of the k-th split of one particle within a single update (several levels at once).
+// k = 0 is split_direction (perpendicular to the boundary normal n, Nealon & Price 2025); later
+// splits turn to the directions not used yet: in 2D the normal, in 3D the second tangent n x t,
+// then the normal, then round again. Splitting every level along the same tangent had put a 2D
+// parent's 8 third-level children on one line, 1/16 of a spacing apart (2D static box, 3 levels:
+// blip 136%).
+template <int D>
+Vec<D> nth_split_direction(const Vec<D>& n, ParticleId id, int k, const Vec<D>& previous) {
+  const int axis = k % D;
+  if (axis == 0) return split_direction<D>(n, id);
+  if constexpr (D == 3) {
+    if (axis == 1) return n.cross(previous).normalized();
+  }
+  return n;
+}
+
 // Splits i (repeatedly, a level per round) until every descendant reaches its target level.
-// `r_nn` is the nearest-neighbour distance of i; a child's is the smaller of that and its sibling's.
-// `leaves`, if given, receives the pairs made by the last split of each branch (the new children).
+// `r_dir[a]` is the nearest-neighbour distance along the a-th direction of nth_split_direction
+// (all r_nn of i at first); a split along a sets it to the children's separation, so the next
+// split along a halves it again while the other directions keep theirs. `leaves`, if given,
+// receives the pairs made by the last split of each branch (the new children).
 template <int D>
 long split_to_target(ParticleSet<D>& p, const Box<D>& box, const AprZones<D>& zones, const AprConfig<D>& cfg,
-                     std::size_t i, double r_nn, std::vector<std::array<std::size_t, 2>>* leaves = nullptr) {
+                     std::size_t i, std::array<double, D> r_dir, int k = 0, Vec<D> previous = Vec<D>::Zero(),
+                     std::vector<std::array<std::size_t, 2>>* leaves = nullptr) {
   Vec<D> n;
   if (p.level[i] >= zones.target(p.pos[i], 0.0, &n) || p.level[i] >= cfg.max_level) return 0;
-  const double d = std::min(cfg.split_h_factor * p.h[i], cfg.split_nn_factor * r_nn);
-  const std::size_t b = split_once(p, box, i, n, d, cfg.defects.apr_asymmetric_split);
-  const double r_child = std::min(r_nn, d);
-  const long below = split_to_target(p, box, zones, cfg, i, r_child, leaves) +
-                     split_to_target(p, box, zones, cfg, b, r_child, leaves);
+  const int axis = k % D;
+  const double d = std::min(cfg.split_h_factor * p.h[i], cfg.split_nn_factor * r_dir[axis]);
+  const Vec<D> t = nth_split_direction<D>(n, p.id[i], k, previous);
+  const std::size_t b = split_once(p, box, i, t, d, cfg.defects.apr_asymmetric_split);
+  r_dir[axis] = std::min(r_dir[axis], d);
+  const long below = split_to_target<D>(p, box, zones, cfg, i, r_dir, k + 1, t, leaves) +
+                     split_to_target<D>(p, box, zones, cfg, b, r_dir, k + 1, t, leaves);
   if (below == 0 && leaves) leaves->push_back({i, b});
   return 1 + below;
 }
@@ -125,8 +146,11 @@ long split_particles(ParticleSet<D>& p, const Box<D>& box, const AprZones<D>& zo
   for (std::size_t k = 0; k < todo.size(); ++k)
     r_nn[k] = nearest_neighbour_distance(*tree, p.pos[todo[k]], static_cast<int>(todo[k]), p.h[todo[k]], scratch);
   long splits = 0;
-  for (std::size_t k = 0; k < todo.size(); ++k)
-    splits += split_to_target(p, box, zones, cfg, todo[k], r_nn[k], leaves);
+  for (std::size_t k = 0; k < todo.size(); ++k) {
+    std::array<double, D> r_dir;
+    r_dir.fill(r_nn[k]);
+    splits += split_to_target<D>(p, box, zones, cfg, todo[k], r_dir, 0, Vec<D>::Zero(), leaves);
+  }
   return splits;
 }
 

@@ -165,6 +165,43 @@ TEST(AprSplit, ChildrenLieAlongTheBoundary) {
   EXPECT_LE(std::abs(split_direction<2>(Vec<2>(0.6, 0.8), 3).dot(Vec<2>(0.6, 0.8))), 1e-15);
 }
 
+// Several levels in one update: the k-th split of a particle turns to the directions not yet
+// used (2D: tangent, then normal), each halving the spacing along its own direction, so the four
+// grandchildren of a lattice particle form the half-spacing square and not a line.
+TEST(AprSplit, SeveralLevelsAtOnceFillTheDirectionsInTurn) {
+  Box<2> box;
+  ParticleSet<2> p;
+  p.append(Vec<2>(0.7, 0.5), Vec<2>::Zero(), 1.0, 0.1, 1.0);
+  p.append(Vec<2>(0.6, 0.5), Vec<2>::Zero(), 1.0, 0.1, 1.0);  // nearest neighbour 0.1 away
+  p.enable_apr();
+  AprConfig<2> cfg;
+  AprRegion<2> r;
+  r.centre = Vec<2>(0.5, 0.5);
+  r.inner_radius = 0.15;  // only the particle at 0.6 is inside; its normal is +x
+  r.shell_width = 0.1;
+  r.levels = 2;
+  cfg.regions.push_back(r);
+  cfg.max_level = 2;
+  cfg.split_h_factor = 1.0;
+  cfg.split_nn_factor = 0.5;
+  const AprZones<2> zones(cfg, box, std::vector<Vec<2>>{r.centre});
+  split_particles<2>(p, box, zones, cfg, nullptr, nullptr);
+  std::vector<Vec<2>> grand;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.level[i] == 2) grand.push_back(p.pos[i] - Vec<2>(0.6, 0.5));
+  ASSERT_EQ(grand.size(), 4u);
+  // Near the corners (+-0.025, +-0.025): d = 0.5 r_nn along y, then 0.5 r_nn along each child's
+  // own normal (tilted by atan(0.25) at y = 0.5 +- 0.025, so cousins come 0.038 apart). Along one
+  // line, as before, the closest two were 0.25 r_nn = 0.025 apart and all had x = 0.6.
+  double closest = INFINITY;
+  for (std::size_t a = 0; a < grand.size(); ++a) {
+    EXPECT_GT(std::abs(grand[a][0]), 0.02);
+    EXPECT_LT(std::abs(grand[a][1]), 0.035);
+    for (std::size_t b = a + 1; b < grand.size(); ++b) closest = std::min(closest, (grand[a] - grand[b]).norm());
+  }
+  EXPECT_GT(closest, 0.035);
+}
+
 TEST(AprSplit, TenLevelsInOneUpdate) {
   Box<3> box;
   ParticleSet<3> p;
