@@ -56,8 +56,9 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& remedies() 
       {"ramp8_relax20_nopeak", {"peak_gradient=false"}},
       {"ramp8_relax20_boost12", {"apr.h_boost=1.2"}},
       {"ramp8_relax20_hfact13", {"h_fact=1.3"}},
-      {"buffer_sep050_relax5", off({"number_density_h=true", "apr.relax_iterations=5", "apr.relax_factor=0.1"})},
-      {"buffer_sep050_relax20", off({"number_density_h=true", "apr.relax_iterations=20", "apr.relax_factor=0.1"})},
+      {"buffer_sep050_relax5", off({"number_density_h=true", "apr.relax_iterations=5", "apr.relax_factor=0.1", "apr.relax_gradient_limit=1e30"})},
+      {"buffer_sep050_relax20", off({"number_density_h=true", "apr.relax_iterations=20", "apr.relax_factor=0.1",
+                                           "apr.relax_gradient_limit=1e30"})},
       {"buffer_sep050_wendland2", off({"number_density_h=true", "kernel=wendland2", "h_fact=1.3"})},
       {"buffer_sep050_hfact15", off({"number_density_h=true", "h_fact=1.5"})},
   };

@@ -1,4 +1,4 @@
-// Merging: per level, a binary kd-tree split at the centre of mass pairs up particles that should be
+// Merging: per level, a binary kd-tree split at the median pairs up particles that should be
 // coarser; a pair whose centre of mass is in a coarser zone becomes one particle (Nealon & Price 2025,
 // sec. 2.3), here with energy-conserving and optional angular-momentum-conserving variants.
 #pragma once
@@ -15,8 +15,8 @@
 
 namespace aprsph {
 
-// Pairs `idx` by recursive bisection at the mass-weighted centre along the longest axis of the
-// bounding box, down to leaves of two (O(N log N)); leaves of one particle are left unpaired.
+// Pairs `idx` by recursive bisection at the (even) median along the longest axis of the bounding
+// box, down to leaves of two (O(N log N)); at most one particle is left unpaired.
 // An explicit stack keeps deep, lopsided distributions off the call stack.
 template <int D>
 std::vector<std::array<int, 2>> merge_pairs(const ParticleSet<D>& p, std::vector<int> idx) {
@@ -30,25 +30,22 @@ std::vector<std::array<int, 2>> merge_pairs(const ParticleSet<D>& p, std::vector
       pairs.push_back({idx[b], idx[b + 1]});
       continue;
     }
-    Vec<D> lo = p.pos[idx[b]], hi = lo, com = Vec<D>::Zero();
-    double m = 0.0;
+    Vec<D> lo = p.pos[idx[b]], hi = lo;
     for (int k = b; k < e; ++k) {
       lo = lo.cwiseMin(p.pos[idx[k]]);
       hi = hi.cwiseMax(p.pos[idx[k]]);
-      com += p.mass[idx[k]] * p.pos[idx[k]];
-      m += p.mass[idx[k]];
     }
-    com /= m;
     int axis = 0;
     (hi - lo).maxCoeff(&axis);
+    // Split at the median rounded to an even count on the left, so that every subset but the last
+    // is even and a tree leaves at most one particle unpaired. (A split at the centre of mass left
+    // odd subsets: after ten levels split at once, one orphan per level paired with another
+    // cloud's and was deferred for ever.)
     auto first = idx.begin() + b, last = idx.begin() + e;
-    auto mid = std::stable_partition(first, last, [&](int j) { return p.pos[j][axis] < com[axis]; });
-    if (mid == first || mid == last) {  // coincident coordinates: fall back to the index median
-      mid = first + (e - b) / 2;
-      std::nth_element(first, mid, last, [&](int x, int y) {
-        return p.pos[x][axis] < p.pos[y][axis] || (p.pos[x][axis] == p.pos[y][axis] && x < y);
-      });
-    }
+    auto mid = first + 2 * ((e - b + 2) / 4);
+    std::nth_element(first, mid, last, [&](int x, int y) {
+      return p.pos[x][axis] < p.pos[y][axis] || (p.pos[x][axis] == p.pos[y][axis] && x < y);
+    });
     const int m_idx = static_cast<int>(mid - idx.begin());
     stack.push_back({m_idx, e});
     stack.push_back({b, m_idx});
