@@ -88,7 +88,9 @@ TEST(AprUpdate, ActiveListRestrictsSplitting) {
 
 // The h ramp: a fine particle at the zone boundary gets h_scale 2 (the coarse level's h), one deeper
 // than the ramp width gets 1, coarse particles 1; in between it falls monotonically with depth.
-TEST(AprUpdate, HRampScalesWithDepthInsideTheZone) {
+namespace {
+// A 1D lattice of 256 with the zone |x - 0.5| < 0.25 after one update with h_ramp 4 and `boost`.
+ParticleSet<1> ramped_lattice(double boost) {
   Box<1> box;
   box.periodic = {true};
   ParticleSet<1> p;
@@ -101,7 +103,14 @@ TEST(AprUpdate, HRampScalesWithDepthInsideTheZone) {
   cfg.split_nn_factor = 0.5;
   cfg.split_h_factor = 1.0;
   cfg.h_ramp = 4.0;
+  cfg.h_boost = boost;
   apr_update(p, box, cfg, 0.0);
+  return p;
+}
+}  // namespace
+
+TEST(AprUpdate, HRampScalesWithDepthInsideTheZone) {
+  const ParticleSet<1> p = ramped_lattice(1.0);
   const double w = 4.0 * (1.0 / 256) * 2.0;  // ramp width: 4 coarse h, coarse h = 2 child h
   double last = 3.0;
   std::vector<std::pair<double, double>> inside;  // (depth, scale) of the fine particles
@@ -128,20 +137,7 @@ TEST(AprUpdate, HRampScalesWithDepthInsideTheZone) {
 // The boost (AprConfig::h_boost): fine particles at the boundary get 2 b^d, coarse particles just
 // outside b^d, both back to 1 beyond the ramp width, so h stays continuous across the boundary.
 TEST(AprUpdate, HBoostRaisesBothSidesOfTheBoundary) {
-  Box<1> box;
-  box.periodic = {true};
-  ParticleSet<1> p;
-  test_util::fill_lattice(p, box, 256, 1.0, 1.0, 1.0);
-  AprConfig<1> cfg;
-  AprRegion<1> r;
-  r.centre = Vec<1>(0.5);
-  r.inner_radius = 0.25;
-  cfg.regions.push_back(r);
-  cfg.split_nn_factor = 0.5;
-  cfg.split_h_factor = 1.0;
-  cfg.h_ramp = 4.0;
-  cfg.h_boost = 1.2;
-  apr_update(p, box, cfg, 0.0);
+  const ParticleSet<1> p = ramped_lattice(1.2);
   const double w = 4.0 * (1.0 / 256);  // the coarse side's width: 4 coarse h
   double fine_max = 0.0, coarse_max = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {

@@ -62,16 +62,21 @@ TEST(Registry, EveryRunsOverridesAreValidParameters) {
 
 TEST(Registry, UnknownProblemIsAnInputError) { EXPECT_THROW(find_problem("no_such_problem"), std::exception); }
 
+namespace {
+// The value of the boolean parameter `name` of apr_static_box after `overrides` and
+// resolve_apr_defaults, as execute_run sees it.
+bool resolved_flag(const std::string& name, const std::vector<std::string>& overrides) {
+  ParamSet params = problem_params(find_problem("apr_static_box"));
+  for (const auto& o : overrides) params.set_override(o);
+  resolve_apr_defaults(params);
+  return params.boolean(name);
+}
+}  // namespace
+
 // Nested shells take number-density h unless the user chose (resolve_apr_defaults); one level
 // keeps the mass-based h the h ramp needs.
 TEST(Registry, NestedShellsTakeNumberDensityH) {
-  const Problem& box = find_problem("apr_static_box");
-  auto resolved = [&](std::vector<std::string> overrides) {
-    ParamSet params = problem_params(box);
-    for (const auto& o : overrides) params.set_override(o);
-    resolve_apr_defaults(params);
-    return params.boolean("number_density_h");
-  };
+  auto resolved = [](std::vector<std::string> o) { return resolved_flag("number_density_h", o); };
   EXPECT_FALSE(resolved({"apr.levels=1"}));
   EXPECT_TRUE(resolved({"apr.levels=3"}));
   EXPECT_FALSE(resolved({"apr.levels=3", "number_density_h=false"}));
@@ -80,13 +85,7 @@ TEST(Registry, NestedShellsTakeNumberDensityH) {
 
 // The peak gradient is the 1D default of APR problems only.
 TEST(Registry, PeakGradientIsTheOneDimensionalDefault) {
-  const Problem& box = find_problem("apr_static_box");
-  auto resolved = [&](std::vector<std::string> overrides) {
-    ParamSet params = problem_params(box);
-    for (const auto& o : overrides) params.set_override(o);
-    resolve_apr_defaults(params);
-    return params.boolean("peak_gradient");
-  };
+  auto resolved = [](std::vector<std::string> o) { return resolved_flag("peak_gradient", o); };
   EXPECT_TRUE(resolved({"dim=1"}));
   EXPECT_FALSE(resolved({"dim=2"}));
   EXPECT_FALSE(resolved({"dim=1", "peak_gradient=false"}));
