@@ -31,12 +31,13 @@ RunSpec run(const std::string& label, long dim, long nx, long levels, const std:
 
 // The remedies compared in the full tier (1D and 2D, one level, refine): see the report table.
 // Each lists every setting that differs from the defaults (apr_params.hpp), so the names keep
-// their meaning when the defaults change. "off" turns off the default ramp, peak gradient and
-// child relaxation.
+// their meaning when the defaults change. "off" turns off the default ramp, peak gradient, child
+// relaxation and children's alpha_max.
 const std::vector<std::pair<std::string, std::vector<std::string>>>& remedies() {
   using V = std::vector<std::string>;
   auto off = [](V v) {
-    for (const char* o : {"apr.h_ramp=0", "apr.relax_iterations=0", "peak_gradient=false"}) v.push_back(o);
+    for (const char* o : {"apr.h_ramp=0", "apr.relax_iterations=0", "peak_gradient=false", "apr.child_alpha_max=false"})
+      v.push_back(o);
     return v;
   };
   static const std::vector<std::pair<std::string, V>> r{
@@ -47,11 +48,13 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& remedies() 
       {"plain_numberh", off({"apr.split_h_factor=0.2", "apr.split_nn_factor=0.35", "apr.buffer=0",
                              "number_density_h=true"})},
       {"buffer_sep035", off({"apr.split_h_factor=1", "apr.split_nn_factor=0.35", "number_density_h=true"})},
-      {"ramp4_massh", {"apr.h_ramp=4", "apr.relax_iterations=0", "peak_gradient=false"}},
-      {"ramp8_massh", {"apr.relax_iterations=0", "peak_gradient=false"}},
-      {"ramp8_numberh", {"number_density_h=true", "apr.relax_iterations=0", "peak_gradient=false"}},
-      {"ramp8_peak", {"apr.relax_iterations=0", "peak_gradient=true"}},
-      {"ramp8_relax20", {}},  // the default (peak gradient in 1D only)
+      {"ramp4_massh", {"apr.h_ramp=4", "apr.relax_iterations=0", "peak_gradient=false", "apr.child_alpha_max=false"}},
+      {"ramp8_massh", {"apr.relax_iterations=0", "peak_gradient=false", "apr.child_alpha_max=false"}},
+      {"ramp8_numberh",
+       {"number_density_h=true", "apr.relax_iterations=0", "peak_gradient=false", "apr.child_alpha_max=false"}},
+      {"ramp8_peak", {"apr.relax_iterations=0", "peak_gradient=true", "apr.child_alpha_max=false"}},
+      {"ramp8_relax20_parentalpha", {"apr.child_alpha_max=false"}},
+      {"ramp8_relax20", {}},  // the default (peak gradient in 1D only, children at alpha_max)
       {"ramp8_relax20_peak", {"peak_gradient=true"}},
       {"ramp8_relax20_nopeak", {"peak_gradient=false"}},
       {"ramp8_relax20_boost12", {"apr.h_boost=1.2"}},
@@ -145,10 +148,10 @@ APRSPH_PROBLEM(apr_static_box) {
        "peak rms speed / c_s in gas that should be at rest, 3D: measured 0.44% (1.53% with number-density h, "
        "2.27% with mass-based h alone; Phantom's Sod: 1.2e-2); bound 1.36x; asymmetric split 2.69%",
        {asym}},
-      {"energy_d1", "energy_drift", "d1_l1_refine", CheckKind::conservation_bound, 9e-5, 0.0, st,
+      {"energy_d1", "energy_drift", "d1_l1_refine", CheckKind::conservation_bound, 6.5e-5, 0.0, st,
        "splits conserve kinetic + thermal exactly (ledger 0); what is left is leapfrog error of the relaxing "
-       "children: measured 6.1e-5 (bound 1.48x; 3.2e-5 with number-density h, 7.0e-5 with mass-based h "
-       "alone); asymmetric split 1.33e-4",
+       "children: measured 4.4e-5 (bound 1.46x; 3.2e-5 with number-density h, 7.0e-5 with mass-based h "
+       "alone); asymmetric split 8.0e-5",
        {asym}},
   };
   return p;

@@ -73,18 +73,19 @@ APRSPH_PROBLEM(apr_sweep) {
        {noheat}},
       {"ledger_energy_d2_m2", "ledger_energy", "d2_l1_m2", CheckKind::conservation_bound, 1e-13, 0.0, st,
        "2D: measured 1.2e-16; without the fix 1.4e-4", {noheat}},
-      {"energy_d1_m2", "energy_drift", "d1_l1_m2", CheckKind::conservation_bound, 2e-4, 0.0, st,
-       "total energy over the run (leapfrog error of the split children at Mach 2): measured 1.13e-4 (6.8e-4 "
-       "with number-density h, 2.05e-3 with mass-based h alone); bound 1.77x; an asymmetric split gives "
-       "4.5e-4 (the merge fix is below this drift; the ledger checks catch it)",
+      {"energy_d1_m2", "energy_drift", "d1_l1_m2", CheckKind::conservation_bound, 1.2e-4, 0.0, st,
+       "total energy over the run (leapfrog error of the split children at Mach 2): measured 6.5e-5 (6.8e-4 "
+       "with number-density h, 2.05e-3 with mass-based h alone); bound 1.83x; an asymmetric split gives "
+       "4.9e-4 (the merge fix is below this drift; the ledger checks catch it)",
        {asym}},
       {"energy_d1_l3_m2", "energy_drift", "d1_l3_m2", CheckKind::conservation_bound, 1.2e-3, 0.0, st,
-       "three levels at Mach 2 (children h/8 in 1D): measured 8.0e-4, bound 1.5x; it was 1.34 (unstable) "
-       "before new particles bounded the step by their own Courant time",
+       "three levels at Mach 2 (children h/8 in 1D): measured 7.7e-4, bound 1.57x; it was 1.34 (unstable) "
+       "before new particles bounded the step by their own Courant time; an asymmetric split gives 2.2e-3",
        {asym}},
-      {"v_noise_d1_m2", "v_noise", "d1_l1_m2", CheckKind::below, 0.014, 0.0, st,
-       "peak rms speed / c_s left by a Mach-2 sweep: measured 1.07% (2.04% with number-density h, 8.2% with "
-       "mass-based h alone); bound 1.31x; an asymmetric split gives 2.15%",
+      {"v_noise_d1_m2", "v_noise", "d1_l1_m2", CheckKind::below, 0.010, 0.0, st,
+       "peak rms speed / c_s left by a Mach-2 sweep: measured 0.76% (0.94% with the children's parent alpha, "
+       "2.04% with number-density h, 8.2% with mass-based h alone); bound 1.31x; an asymmetric split gives "
+       "1.89%",
        {asym}},
       {"momentum_d1_m01", "momentum_drift", "d1_l1_m01", CheckKind::conservation_bound, 1e-12, 0.0, st,
        "issue target 1e-12 relative: measured 9.9e-17; an asymmetric pair force gives 1.4e-2", {sym}},
@@ -96,10 +97,10 @@ APRSPH_PROBLEM(apr_sweep) {
        {asym, sym}},
       {"com_d2_m2", "com_drift", "d2_l1_m2", CheckKind::conservation_bound, 1e-10, 0.0, st,
        "2D: measured 4e-15; asymmetric split 1.9e-2, asymmetric force 1.7e-3", {asym, sym}},
-      {"blip_max_d1_m01", "blip_max", "d1_l1_m01", CheckKind::below, 0.045, 0.0, st,
-       "peak |drho/rho| within 2h of the moving boundary at Mach 0.1: measured 3.41% (8.38% with "
+      {"blip_max_d1_m01", "blip_max", "d1_l1_m01", CheckKind::below, 0.041, 0.0, st,
+       "peak |drho/rho| within 2h of the moving boundary at Mach 0.1: measured 3.10% (8.38% with "
        "number-density h, 20.1% with mass-based h alone; regression gate 1.32x; the issue's 1% is not met); "
-       "asymmetric split 17.2%",
+       "asymmetric split 16.0%",
        {asym}},
   };
   return p;

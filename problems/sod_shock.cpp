@@ -304,11 +304,12 @@ APRSPH_PROBLEM(sod_shock) {
        "measured 2.5e-5 at 512 and 4.3e-5 at 256 (falls with dt); an asymmetric force gives 8.8e-2",
        {"break_symmetry"}},
       // APR against uniform coarse (256) and fine (512) tubes; zone x in [-0.05, 0.25].
-      {"rho_l1_zone_apr_1d", "rho_l1_zone", "d1_apr_n256", CheckKind::below, 0.007, 0.0, st,
-       "in-zone L1(rho) of APR: measured 5.80e-3 with the defaults (8.96e-3 with number-density h) against "
-       "uniform fine 4.45e-3 and coarse 8.21e-3: 1.30x the fine run, so the issue's target (within 10% of "
-       "fine, 4.9e-3) is NOT met, at 0.79x the fine run's wall time and 0.36x its particle updates; "
-       "regression gate at measured +21%; an asymmetric split gives 9.74e-3",
+      {"rho_l1_zone_apr_1d", "rho_l1_zone", "d1_apr_n256", CheckKind::below, 0.006, 0.0, st,
+       "in-zone L1(rho) of APR: measured 4.99e-3 with the defaults (5.80e-3 with the parent's alpha for "
+       "children, 8.96e-3 with number-density h) against uniform fine 4.45e-3 and coarse 8.21e-3: 1.12x the "
+       "fine run, so the issue's target (within 10% of fine, 4.9e-3) is narrowly NOT met, at 0.50x the fine "
+       "run's wall time and 0.36x its particle updates; regression gate at measured +20%; an asymmetric "
+       "split gives 9.15e-3",
        {"apr_asymmetric_split", "break_symmetry"}},
       {"rho_l1_outside_apr_1d", "rho_l1_outside", "d1_apr_n256", CheckKind::below, 4.4e-3, 0.0, st,
        "L1(rho) outside the zone, where APR runs the coarse lattice: measured 3.45e-3 (3.71e-3 with "
@@ -320,16 +321,23 @@ APRSPH_PROBLEM(sod_shock) {
        "alone) against the uniform coarse 9.24e-3; bound: the coarse value +8% (noise radiated from the "
        "zone); an asymmetric split gives 1.02e-2, a 5% kernel-gradient error 0.21",
        {"apr_asymmetric_split", "kernel_norm", "break_symmetry"}},
-      {"p_blip_contact_apr_1d", "p_blip_contact", "d1_apr_n256", CheckKind::below, 0.027, 0.0, st,
-       "largest |p/p* - 1| within 2h of the contact (inside the zone at t = 0.2): measured 2.10% with the "
+      {"v_l1_zone_apr_1d", "v_l1_zone", "d1_apr_n256", CheckKind::below, 0.011, 0.0, st,
+       "in-zone L1(v) of APR: measured 9.12e-3 (1.45e-2 with the parent's alpha for children, 2.46e-2 with "
+       "number-density h) against uniform coarse 7.13e-3 and fine 4.08e-3: APR is 28% WORSE than the coarse "
+       "tube in the zone's velocity (split noise of +-0.03 in the plateau behind the rarefaction), so the "
+       "issue's 'must improve inside' holds for rho, not for v; regression gate at measured +21%; an "
+       "asymmetric split gives 2.33e-2",
+       {"apr_asymmetric_split", "break_symmetry"}},
+      {"p_blip_contact_apr_1d", "p_blip_contact", "d1_apr_n256", CheckKind::below, 0.025, 0.0, st,
+       "largest |p/p* - 1| within 2h of the contact (inside the zone at t = 0.2): measured 1.94% with the "
        "defaults (1.50% without the child relaxation, 1.03% with number-density h) against uniform coarse "
        "1.77% and fine 1.08%: the relaxed children near the contact raise it; bound +29%; an asymmetric "
-       "split gives 3.30%, an asymmetric force 34.5%",
+       "split gives 2.68%, an asymmetric force 34.5%",
        {"apr_asymmetric_split", "break_symmetry"}},
-      {"energy_apr_1d", "energy_drift", "d1_apr_n256", CheckKind::conservation_bound, 1e-4, 0.0, st,
+      {"energy_apr_1d", "energy_drift", "d1_apr_n256", CheckKind::conservation_bound, 7.5e-5, 0.0, st,
        "splits conserve energy exactly and merges put mu/2 |dv|^2 into heat; what is left is leapfrog error "
-       "of the relaxing children: measured 6.8e-5 (1.97e-4 with number-density h; uniform coarse 4.3e-5); "
-       "bound 1.47x; an asymmetric split gives 1.11e-4",
+       "of the relaxing children: measured 6.1e-5 (1.97e-4 with number-density h; uniform coarse 4.3e-5); "
+       "bound 1.23x (deterministic run); an asymmetric split gives 8.9e-5",
        {"apr_asymmetric_split", "break_symmetry"}},
       // 3D APR in Phantom's setup at nx = 32, the wide zone (slab across the tube, covered for x in
       // [-0.15, 0.25]) against uniform coarse (32) and fine (64, standard tier) tubes. Deterministic:

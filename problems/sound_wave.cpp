@@ -350,16 +350,18 @@ APRSPH_PROBLEM(sound_wave) {
        "phase speed in the invariants) is damping and nonlinear residue: measured 2.5e-4 (3.0e-4 after five "
        "periods; 1.2e-3 with the continuum c); bound 4x; a 5% kernel-gradient error gives 6.1e-3",
        {"kernel_norm", "break_symmetry"}},
-      {"reflection_apr_1d_l1", "reflection", "d1_n64_apr_l1", CheckKind::below, 5e-3, 0.0, st,
+      {"reflection_apr_1d_l1", "reflection", "d1_n64_apr_l1", CheckKind::below, 6e-3, 0.0, st,
        "left-going fundamental after one period over the amplitude sent, APR noise subtracted (twin at "
-       "rest): measured 3.63e-3 with the defaults (4.27e-4 with number-density h: the h ramp trades "
-       "reflection for the 3.7x smaller blip), 14x the uniform floor 2.5e-4 and within the issue's 1%; bound "
-       "1.38x; an asymmetric split gives 0.109 (a 5% kernel-gradient error gives 2.9e-3 and constant alpha "
-       "4.5e-3, below the correct solver's value, so neither is claimed)",
+       "rest): measured 5.10e-3 with the defaults (3.63e-3 with the parent's alpha for children, 4.27e-4 "
+       "with number-density h: the h ramp and the children's viscosity trade reflection for the 3.7x smaller "
+       "blip), 20x the uniform floor 2.5e-4 and within the issue's 1%; bound 1.18x (deterministic run); an "
+       "asymmetric split gives 6.31e-3 (a 5% kernel-gradient error and constant alpha give less than the "
+       "correct solver, so neither is claimed)",
        {"apr_asymmetric_split"}},
       {"transmission_apr_1d_l1", "transmission", "d1_n64_apr_l1", CheckKind::above, 0.985, 0.0, st,
-       "right-going fundamental after two crossings: measured 0.9941 (uniform lattice 0.9976: the zone's "
-       "noise raises the viscosity switch); bound 1% below; constant alpha = 1 gives 0.935",
+       "right-going fundamental after two crossings: measured 0.9920 (uniform lattice 0.9976: the children "
+       "start at alpha_max and the zone's noise raises the switch); bound 0.7% below; constant alpha = 1 "
+       "gives 0.935",
        {"no_viscosity_switch"}},
       {"blip_max_apr_1d_l1", "blip_max", "d1_n64_apr_l1", CheckKind::below, 0.023, 0.0, st,
        "peak |drho/rho - analytic| within 2h of the boundaries over every step: measured 1.76%, the static "

@@ -37,6 +37,10 @@ struct AprConfig {
   // Split separation d = min(split_h_factor h, split_nn_factor r_nn) between the two children.
   double split_h_factor = 0.2;
   double split_nn_factor = 0.35;
+  // Viscosity alpha new children start with at least (negative: the parent's). The catalogue
+  // uses alpha_max: the switch then decays it over ~h / (0.1 c_s), and the split noise with it
+  // (1D Sod in the zone: L1(v) 1.45e-2 -> 9.1e-3, L1(rho) 5.80e-3 -> 4.99e-3).
+  double child_alpha = -1.0;
   // Neighbours searched within this many h for the spin redistribution.
   double spin_radius_h = 2.0;
   // A pair found by the merge tree is merged only if its two particles are closer than

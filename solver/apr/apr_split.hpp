@@ -54,12 +54,13 @@ double nearest_neighbour_distance(const NeighbourTree<D>& tree, const Vec<D>& x,
 
 // Splits particle i once: i becomes the first child in place, the second is appended. The children
 // carry half the mass, the parent's velocity, u, acc, dudt, alpha (so momentum, kinetic and thermal
-// energy are unchanged) and h_child = h 2^(-1/D) (same density, h = h_fact (m/rho)^(1/D)).
+// energy are unchanged) and h_child = h 2^(-1/D) (same density, h = h_fact (m/rho)^(1/D)); with
+// `child_alpha` >= 0 their viscosity alpha starts at least there (AprConfig::child_alpha).
 // Returns the index of the second child; `d` is the separation between the children, along the
 // unit vector `t`.
 template <int D>
 std::size_t split_once(ParticleSet<D>& p, const Box<D>& box, std::size_t i, const Vec<D>& t, double d,
-                       bool asymmetric_defect = false) {
+                       bool asymmetric_defect = false, double child_alpha = -1.0) {
   const ParticleId parent = p.id[i];
   const Vec<D> x = p.pos[i];
   const std::size_t b = p.append_copy(i);
@@ -69,6 +70,7 @@ std::size_t split_once(ParticleSet<D>& p, const Box<D>& box, std::size_t i, cons
     p.mass[c] = m_child;
     p.h[c] = h_child;
     p.level[c] = static_cast<std::int8_t>(p.level[c] + 1);
+    if (child_alpha >= 0.0) p.alpha[c] = std::max(p.alpha[c], child_alpha);
     p.parent_id[c] = parent;
     p.id[c] = p.ids.take();
   }
@@ -113,7 +115,7 @@ long split_to_target(ParticleSet<D>& p, const Box<D>& box, const AprZones<D>& zo
   const int axis = k % D;
   const double d = std::min(cfg.split_h_factor * p.h[i], cfg.split_nn_factor * r_dir[axis]);
   const Vec<D> t = nth_split_direction<D>(n, p.id[i], k, previous);
-  const std::size_t b = split_once(p, box, i, t, d, cfg.defects.apr_asymmetric_split);
+  const std::size_t b = split_once(p, box, i, t, d, cfg.defects.apr_asymmetric_split, cfg.child_alpha);
   r_dir[axis] = std::min(r_dir[axis], d);
   const long below = split_to_target<D>(p, box, zones, cfg, i, r_dir, k + 1, t, leaves) +
                      split_to_target<D>(p, box, zones, cfg, b, r_dir, k + 1, t, leaves);

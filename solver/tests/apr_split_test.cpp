@@ -136,6 +136,22 @@ TEST(AprSplit, ChildrenHaveScaledHFreshIdsAndParentId) {
   }
 }
 
+// AprConfig::child_alpha: children start with at least that viscosity alpha; negative keeps
+// the parent's (random_scene gives alpha in [0.5, 1)).
+TEST(AprSplit, ChildrenStartWithTheChildAlpha) {
+  for (const double child_alpha : {-1.0, 0.7}) {
+    Box<2> box;
+    auto p = random_scene<2>(9, 5, box);
+    std::map<ParticleId, double> parent_alpha;
+    for (std::size_t i = 0; i < p.size(); ++i) parent_alpha[p.id[i]] = p.alpha[i];
+    auto cfg = cover_all<2>(1);
+    cfg.child_alpha = child_alpha;
+    apr_update(p, box, cfg, 0.0);
+    for (std::size_t i = 0; i < p.size(); ++i)
+      EXPECT_EQ(p.alpha[i], std::max(parent_alpha[p.parent_id[i]], child_alpha)) << child_alpha;
+  }
+}
+
 TEST(AprSplit, ChildrenLieAlongTheBoundary) {
   // The children's offset is perpendicular to n = (x - c)/|x - c| in 2D and 3D.
   Box<3> box;

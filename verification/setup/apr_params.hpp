@@ -23,6 +23,8 @@ namespace aprsph::verification {
 //   and is worse combined with the ramp;
 // - in 1D the Thomas & Couchman force gradient (peak_gradient, resolve_apr_defaults): with the
 //   ramp a 1D fine particle has h = 2 fine spacings, where the quintic pairs;
+// - new children start with alpha_max (apr.child_alpha_max): the switch decays it within ~30
+//   steps and the split noise with it (1D Sod in the zone: L1(v) 1.45e-2 -> 9.1e-3);
 // - 20 relaxation iterations of new children (factor 0.3): 3D blip 4.1 -> 2.6%; children that
 //   see a resolved gradient (|grad rho| h / rho > 0.1) are left alone (Sod: contact pressure blip
 //   2.42 -> 2.10%, L1(rho) outside the zone 3.80e-3 -> 3.46e-3; the static boxes unchanged).
@@ -40,6 +42,7 @@ inline void declare_apr_params(ParamSet& p, long levels = 0, double radius = 0.2
   p.declare("apr.split_h_factor", 1.0, "child separation d = min(split_h_factor h, split_nn_factor r_nn)",
             P::greater_than(0.0));
   p.declare("apr.split_nn_factor", 0.5, "see apr.split_h_factor", P::in_range(1e-6, 0.5));
+  p.declare("apr.child_alpha_max", true, "new children start with the viscosity alpha_max (false: the parent's alpha)");
   p.declare("apr.energy_merge", true, "merge puts mu/2 |dv|^2 into heat (energy conserving)");
   p.declare("apr.h_ramp", 8.0, "h ramp width inside a zone boundary, in coarse smoothing lengths (0: off)",
             P::at_least(0.0));
@@ -95,6 +98,7 @@ AprConfig<D> apr_config_from(const ParamSet& p, const Box<D>& box) {
   c.buffer = p.real("apr.buffer");
   c.split_h_factor = p.real("apr.split_h_factor");
   c.split_nn_factor = p.real("apr.split_nn_factor");
+  c.child_alpha = p.boolean("apr.child_alpha_max") ? p.real("alpha_max") : -1.0;
   c.energy_conserving_merge = p.boolean("apr.energy_merge");
   c.relax_iterations = static_cast<int>(p.integer("apr.relax_iterations"));
   c.h_ramp = p.real("apr.h_ramp");
