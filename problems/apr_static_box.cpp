@@ -35,10 +35,10 @@ RunSpec run(const std::string& label, long dim, long nx, long levels, const std:
 // relaxation and children's alpha_max.
 const std::vector<std::pair<std::string, std::vector<std::string>>>& remedies() {
   using V = std::vector<std::string>;
-  auto off = [](V v) {
-    for (const char* o : {"apr.h_ramp=0", "apr.relax_iterations=0", "peak_gradient=false", "apr.child_alpha_max=false"})
-      v.push_back(o);
-    return v;
+  auto off = [](const V& v) {  // the remedy's own settings come last, so they win
+    V all{"apr.h_ramp=0", "apr.relax_iterations=0", "peak_gradient=false", "apr.child_alpha_max=false"};
+    all.insert(all.end(), v.begin(), v.end());
+    return all;
   };
   static const std::vector<std::pair<std::string, V>> r{
       {"plain", off({"apr.split_h_factor=0.2", "apr.split_nn_factor=0.35", "apr.buffer=0"})},
