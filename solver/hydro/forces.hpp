@@ -38,8 +38,10 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
     // With number-density smoothing lengths Omega is 1 here and the grad-h term enters per pair
     // as (1 + psi_a/m_b) (Hopkins 2013, MNRAS 428, 2840, sec. 2; see density.hpp).
     const bool number = cfg.number_density_h;
-    const bool peak = cfg.peak_gradient;
-    using Peak = kernels::PeakGradient<K>;
+    // The peak gradient's q0 and df(q0), once per pass (kernels::PeakGradient); q0 = 0 when off.
+    const double peak_q0 = cfg.peak_gradient ? kernels::PeakGradient<K>::q0() : 0.0;
+    const double peak_df = K::df(peak_q0);
+    auto dfq = [peak_q0, peak_df](double q) { return q < peak_q0 ? peak_df : K::df(q); };
     const std::size_t n = p.size();
     std::vector<double> pro(n), orho(n), cs(n), pres(n), hinv(n), gnorm(n);
 #pragma omp parallel for schedule(static) if (n > static_cast<std::size_t>(kParallelThreshold))
@@ -91,8 +93,8 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
           const double m_j = p.mass[j];
           // dW/dr at h_i and h_j (zero outside each support), with the grad-h factors
           // (1 + psi_i/m_j) and (1 + psi_j/m_i) of number-density smoothing lengths folded in.
-          double dwi = gnorm_i * (peak ? Peak::df(r * hi_inv) : K::df(r * hi_inv));
-          double dwj = gnorm[j] * (peak ? Peak::df(r * hinv[j]) : K::df(r * hinv[j]));
+          double dwi = gnorm_i * dfq(r * hi_inv);
+          double dwj = gnorm[j] * dfq(r * hinv[j]);
           if constexpr (kNumber) {
             dwi *= 1.0 + psi_i / m_j;
             if (!defects.drop_grad_h) dwj *= 1.0 + p.psi[j] / m_i;

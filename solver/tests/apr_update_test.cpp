@@ -89,8 +89,9 @@ TEST(AprUpdate, ActiveListRestrictsSplitting) {
 // The h ramp: a fine particle at the zone boundary gets h_scale 2 (the coarse level's h), one deeper
 // than the ramp width gets 1, coarse particles 1; in between it falls monotonically with depth.
 namespace {
-// A 1D lattice of 256 with the zone |x - 0.5| < 0.25 after one update with h_ramp 4 and `boost`.
-ParticleSet<1> ramped_lattice(double boost) {
+// A 1D lattice of 256 with the zone |x - 0.5| < inner (and `levels` - 1 shells of 0.1 beyond)
+// after one update with h_ramp 4 and `boost`.
+ParticleSet<1> ramped_lattice(double boost, int levels = 1, double inner = 0.25) {
   Box<1> box;
   box.periodic = {true};
   ParticleSet<1> p;
@@ -98,8 +99,11 @@ ParticleSet<1> ramped_lattice(double boost) {
   AprConfig<1> cfg;
   AprRegion<1> r;
   r.centre = Vec<1>(0.5);
-  r.inner_radius = 0.25;
+  r.inner_radius = inner;
+  r.shell_width = 0.1;
+  r.levels = levels;
   cfg.regions.push_back(r);
+  cfg.max_level = levels;
   cfg.split_nn_factor = 0.5;
   cfg.split_h_factor = 1.0;
   cfg.h_ramp = 4.0;
@@ -159,20 +163,7 @@ TEST(AprUpdate, HBoostRaisesBothSidesOfTheBoundary) {
 
 // Zones with nested shells keep h_scale 1 (the ramp was unstable there; see set_h_scale).
 TEST(AprUpdate, HRampIsOffInNestedShells) {
-  Box<1> box;
-  box.periodic = {true};
-  ParticleSet<1> p;
-  test_util::fill_lattice(p, box, 256, 1.0, 1.0, 1.0);
-  AprConfig<1> cfg;
-  AprRegion<1> r;
-  r.centre = Vec<1>(0.5);
-  r.inner_radius = 0.1;
-  r.shell_width = 0.1;
-  r.levels = 2;
-  cfg.regions.push_back(r);
-  cfg.max_level = 2;
-  cfg.h_ramp = 4.0;
-  apr_update(p, box, cfg, 0.0);
+  const ParticleSet<1> p = ramped_lattice(1.0, 2, 0.1);
   long fine = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     EXPECT_EQ(p.h_scale[i], 1.0);
