@@ -57,9 +57,9 @@ void set_h_scale(ParticleSet<D>& p, const AprZones<D>& zones, const AprConfig<D>
   };
   auto one = [&](std::size_t i) {
     const int level = p.level[i];
-    const double h_own = p.h[i] / std::pow(p.h_scale[i], 1.0 / D);
+    const double h_own = unscaled_h(p, static_cast<int>(i));
     double s = 1.0;
-    if (level > 0 || cfg.mode == AprMode::derefine) {
+    if (level > 0) {  // level 0 has no coarser level to ramp towards, in either mode
       const double w = cfg.h_ramp * h_own * std::pow(2.0, 1.0 / D);
       if (zones.target(p.pos[i], -w) < level) {  // within w inside the boundary to coarser gas
         const double d = zones.target(p.pos[i]) < level
