@@ -210,7 +210,11 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
     }
     if (snap_now) write_snap(sim.time >= t_end && measured_any ? &last : nullptr);
     progress.update(sim.time, sim.step_count);
-    if (max_steps > 0 && sim.step_count - steps0 >= max_steps) break;
+    if (max_steps > 0 && sim.step_count - steps0 >= max_steps) {
+      // Stopped early by max_steps: the final state is still written.
+      if (!snap_now) write_snap(nullptr);
+      break;
+    }
   }
   progress.finish(sim.time, sim.step_count);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
