@@ -55,6 +55,9 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& remedies() 
       {"ramp8_peak", {"apr.relax_iterations=0", "peak_gradient=true", "apr.child_alpha_max=false"}},
       {"ramp8_relax20_parentalpha", {"apr.child_alpha_max=false"}},
       {"ramp8_relax20", {}},  // the default (peak gradient in 1D only, children at alpha_max)
+      // The previous default: relaxation of each pair's separation only, gradient limit 0.1.
+      {"ramp8_relax20_separation", {"apr.relax_translate=false", "apr.relax_gradient_limit=0.1"}},
+      {"ramp8_relax20_limit01", {"apr.relax_gradient_limit=0.1"}},
       {"ramp8_relax20_peak", {"peak_gradient=true"}},
       {"ramp8_relax20_nopeak", {"peak_gradient=false"}},
       {"ramp8_relax20_boost12", {"apr.h_boost=1.2"}},
@@ -105,9 +108,10 @@ APRSPH_PROBLEM(apr_static_box) {
   const std::vector<Tier> st{Tier::smoke, Tier::standard, Tier::full};
   const std::string asym = "apr_asymmetric_split";
   // Blip thresholds are regression gates at ~1.3x the measured value with the default remedies
-  // (h ramp with mass-based h, peak gradient, child relaxation, 0.5 r_nn children, merge buffer).
-  // The issue's 1% is met in 2D at t = 1 in the smoke run only nearly (1.25%), not in 1D (1.76%,
-  // the first step's quadrature error; h_fact 1.3 brings it to 0.93%): see the remedy table.
+  // (h ramp with mass-based h, peak gradient in 1D, child relaxation with translation, 0.5 r_nn
+  // children, merge buffer), or the issue's 1% where that is met with room (3D). The 1% is met in
+  // 2D and 3D, not in 1D (1.16%): there the peak comes after the first step, from the ringing of
+  // the split's noise and the h ramp's own equilibrium offset (-0.7% in the ramp once damped).
   p.checks = {
       {"com_d1", "com_drift", "d1_l1_refine", CheckKind::conservation_bound, 1e-10, 0.0, st,
        "children symmetric about the parent keep the centre of mass (gas at rest): measured 2.5e-14 lattice "
@@ -115,43 +119,51 @@ APRSPH_PROBLEM(apr_static_box) {
        {asym}},
       {"com_d3", "com_drift", "d3_l1_refine", CheckKind::conservation_bound, 1e-10, 0.0, st,
        "3D centre of mass: measured 2.1e-14 spacings; an asymmetric split moves it 2.1e-3", {asym}},
-      {"blip_max_d1", "blip_max", "d1_l1_refine", CheckKind::below, 0.023, 0.0, st,
-       "peak |drho/rho| within 2h of the boundary, 1D, one level, 10 zone crossings: measured 1.76% with the "
-       "defaults (h ramp, peak gradient, child relaxation), at the first step after the split (the "
-       "quadrature error of a lattice whose spacing halves, ~(dx/h)^2/32 |h^2 W'|; 0.5% by t = 5); 6.56% "
-       "with number-density h, 9.05% with mass-based h alone (Phantom: -2.5%/+3%, single particles 7-21%); "
-       "issue target 1% not met in 1D; bound 1.3x; an asymmetric split gives 17.1%",
+      {"blip_max_d1", "blip_max", "d1_l1_refine", CheckKind::below, 0.015, 0.0, st,
+       "peak |drho/rho| within 2h of the boundary, 1D, one level, 10 zone crossings: measured 1.16% with the "
+       "defaults (h ramp, peak gradient, child relaxation with translation); 1.76% with separation-only "
+       "relaxation, where the first step's quadrature dipole ~(dx/h)^2/32 |h^2 W'| set it; 6.56% with "
+       "number-density h, 9.05% with mass-based h alone (Phantom: -2.5%/+3%, single particles 7-21%); issue "
+       "target 1% not met in 1D; bound 1.3x; an asymmetric split gives 16.2%",
        {asym}},
-      {"blip_max_d2", "blip_max", "d2_l1_refine", CheckKind::below, 0.012, 0.0, st,
-       "2D disc zone: measured 0.93% with the defaults (1.25% with the peak gradient, 5.01% with "
+      {"blip_max_d2", "blip_max", "d2_l1_refine", CheckKind::below, 0.0075, 0.0, st,
+       "2D disc zone: measured 0.57% with the defaults (0.93% with separation-only relaxation, 5.01% with "
        "number-density h, 14.0% with mass-based h alone; without the merge buffer 2118%: hovering children "
-       "merged back); the issue's 1% is met here; bound 1.29x; an asymmetric split gives 3.27%",
+       "merged back); the issue's 1% is met here; bound 1.32x; an asymmetric split gives 4.03%",
        {asym}},
-      {"blip_max_its_d1", "blip_max", "d1_l1_refine_its", CheckKind::below, 0.023, 0.0, st,
-       "the 1D box with individual timesteps (the problem's default): measured 1.73% against 1.76% with "
-       "global steps; the same bound as blip_max_d1",
+      {"blip_max_d3", "blip_max", "d3_l1_refine", CheckKind::below, 0.010, 0.0, st,
+       "3D sphere zone, 10^3, t = 0.3: measured 0.81% with the defaults (2.66% with separation-only "
+       "relaxation, 4.18% without relaxation); bound: the issue's 1% (16^3 to t = 1: 0.49%, 24^3 to t = 5: "
+       "0.47%, standard and full tiers); an asymmetric split gives 11.1%",
+       {asym}},
+      {"blip_max_its_d1", "blip_max", "d1_l1_refine_its", CheckKind::below, 0.015, 0.0, st,
+       "the 1D box with individual timesteps (the problem's default): measured 1.16% as with global steps; "
+       "the same bound as blip_max_d1; an asymmetric split gives 16.0%",
        {asym}},
       {"momentum_its_d1", "momentum_drift", "d1_l1_refine_its", CheckKind::conservation_bound, 1e-11, 0.0, st,
        "individual timesteps do not conserve momentum to round-off (pair forces are kicked over different step "
        "lengths): measured 8.7e-13 here, bound 11x, stated rather than round-off; an asymmetric split gives "
        "4.4e-4",
        {asym}},
-      {"blip_rms_d1", "blip_rms", "d1_l1_refine", CheckKind::below, 0.015, 0.0, st,
-       "rms |drho/rho| in the band: measured 1.15% (4.0% with number-density h, 5.6% with mass-based h "
-       "alone: the paper's ~5% blip); bound 1.3x; asymmetric split 9.37%",
+      {"blip_rms_d1", "blip_rms", "d1_l1_refine", CheckKind::below, 0.0105, 0.0, st,
+       "rms |drho/rho| in the band: measured 0.81% (1.15% with separation-only relaxation, 4.0% with "
+       "number-density h, 5.6% with mass-based h alone: the paper's ~5% blip); bound 1.3x; asymmetric split "
+       "8.96%",
        {asym}},
       {"background_rms_d1", "background_rms", "d1_l1_refine", CheckKind::below, 0.0075, 0.0, st,
-       "rms |drho/rho| away from the boundary (noise radiated by the split): measured 0.58% (0.65% with "
-       "number-density h, 0.88% mass-based h alone; Phantom ~1%); bound 1.29x; asymmetric split 2.02%",
+       "rms |drho/rho| away from the boundary (noise radiated by the split): measured 0.61% (0.58% with "
+       "separation-only relaxation, 0.65% with number-density h, 0.88% mass-based h alone; Phantom ~1%); "
+       "bound 1.22x; asymmetric split 1.68%",
        {asym}},
-      {"v_noise_d3", "v_noise", "d3_l1_refine", CheckKind::below, 0.006, 0.0, st,
-       "peak rms speed / c_s in gas that should be at rest, 3D: measured 0.44% (1.53% with number-density h, "
-       "2.27% with mass-based h alone; Phantom's Sod: 1.2e-2); bound 1.36x; asymmetric split 2.69%",
+      {"v_noise_d3", "v_noise", "d3_l1_refine", CheckKind::below, 0.0023, 0.0, st,
+       "peak rms speed / c_s in gas that should be at rest, 3D: measured 0.169% (0.36% with separation-only "
+       "relaxation, 1.53% with number-density h, 2.27% with mass-based h alone; Phantom's Sod: 1.2e-2); bound "
+       "1.36x; asymmetric split 3.24%",
        {asym}},
-      {"energy_d1", "energy_drift", "d1_l1_refine", CheckKind::conservation_bound, 6.5e-5, 0.0, st,
+      {"energy_d1", "energy_drift", "d1_l1_refine", CheckKind::conservation_bound, 3.5e-5, 0.0, st,
        "splits conserve kinetic + thermal exactly (ledger 0); what is left is leapfrog error of the relaxing "
-       "children: measured 4.4e-5 (bound 1.46x; 3.2e-5 with number-density h, 7.0e-5 with mass-based h "
-       "alone); asymmetric split 8.0e-5",
+       "children: measured 2.64e-5 (bound 1.33x; 4.4e-5 with separation-only relaxation, 3.2e-5 with "
+       "number-density h, 7.0e-5 with mass-based h alone); asymmetric split 8.0e-5",
        {asym}},
   };
   return p;

@@ -82,10 +82,11 @@ APRSPH_PROBLEM(apr_sweep) {
        "three levels at Mach 2 (children h/8 in 1D): measured 7.7e-4, bound 1.57x; it was 1.34 (unstable) "
        "before new particles bounded the step by their own Courant time; an asymmetric split gives 2.2e-3",
        {asym}},
-      {"v_noise_d1_m2", "v_noise", "d1_l1_m2", CheckKind::below, 0.010, 0.0, st,
-       "peak rms speed / c_s left by a Mach-2 sweep: measured 0.76% (0.94% with the children's parent alpha, "
-       "2.04% with number-density h, 8.2% with mass-based h alone); bound 1.31x; an asymmetric split gives "
-       "1.89%",
+      {"v_noise_d1_m2", "v_noise", "d1_l1_m2", CheckKind::below, 0.0125, 0.0, st,
+       "peak rms speed / c_s left by a Mach-2 sweep: measured 0.95% with the defaults, up from 0.76% with "
+       "the previous relaxation limit 0.1, which let the lone pairs at the leading edge relax their "
+       "separation (0.54% at limit 0.1 with the translation; 0.97% without relaxation, 2.04% with "
+       "number-density h, 8.2% with mass-based h alone); bound 1.32x; an asymmetric split gives 2.11%",
        {asym}},
       {"momentum_d1_m01", "momentum_drift", "d1_l1_m01", CheckKind::conservation_bound, 1e-12, 0.0, st,
        "issue target 1e-12 relative: measured 9.9e-17; an asymmetric pair force gives 1.4e-2", {sym}},
@@ -97,10 +98,10 @@ APRSPH_PROBLEM(apr_sweep) {
        {asym, sym}},
       {"com_d2_m2", "com_drift", "d2_l1_m2", CheckKind::conservation_bound, 1e-10, 0.0, st,
        "2D: measured 4e-15; asymmetric split 1.9e-2, asymmetric force 1.7e-3", {asym, sym}},
-      {"blip_max_d1_m01", "blip_max", "d1_l1_m01", CheckKind::below, 0.041, 0.0, st,
-       "peak |drho/rho| within 2h of the moving boundary at Mach 0.1: measured 3.10% (8.38% with "
-       "number-density h, 20.1% with mass-based h alone; regression gate 1.32x; the issue's 1% is not met); "
-       "asymmetric split 16.0%",
+      {"blip_max_d1_m01", "blip_max", "d1_l1_m01", CheckKind::below, 0.042, 0.0, st,
+       "peak |drho/rho| within 2h of the moving boundary at Mach 0.1: measured 3.24% (3.10% with "
+       "separation-only relaxation at limit 0.1, 8.38% with number-density h, 20.1% with mass-based h alone; "
+       "regression gate 1.30x; the issue's 1% is not met); asymmetric split 16.3%",
        {asym}},
   };
   return p;

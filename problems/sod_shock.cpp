@@ -304,57 +304,61 @@ APRSPH_PROBLEM(sod_shock) {
        "measured 2.5e-5 at 512 and 4.3e-5 at 256 (falls with dt); an asymmetric force gives 8.8e-2",
        {"break_symmetry"}},
       // APR against uniform coarse (256) and fine (512) tubes; zone x in [-0.05, 0.25].
-      {"rho_l1_zone_apr_1d", "rho_l1_zone", "d1_apr_n256", CheckKind::below, 0.006, 0.0, st,
-       "in-zone L1(rho) of APR: measured 4.99e-3 with the defaults (5.80e-3 with the parent's alpha for "
-       "children, 8.96e-3 with number-density h) against uniform fine 4.45e-3 and coarse 8.21e-3: 1.12x the "
-       "fine run, so the issue's target (within 10% of fine, 4.9e-3) is narrowly NOT met, at 0.50x the fine "
-       "run's wall time and 0.36x its particle updates; regression gate at measured +20%; an asymmetric "
-       "split gives 9.15e-3",
-       {"apr_asymmetric_split", "break_symmetry"}},
+      {"rho_l1_zone_apr_1d", "rho_l1_zone", "d1_apr_n256", CheckKind::below, 4.9e-3, 0.0, st,
+       "in-zone L1(rho) of APR: measured 4.74e-3 with the defaults (4.99e-3 with separation-only relaxation "
+       "at gradient limit 0.1, 5.20e-3 with the translation at limit 0.1, 5.80e-3 with the parent's alpha for "
+       "children, 8.96e-3 with number-density h) against uniform fine 4.45e-3 and coarse 8.21e-3: 1.065x the "
+       "fine run, at 0.46x its wall time and 0.36x its particle updates; bound: the issue's target, within "
+       "10% of the fine run (4.45e-3 x 1.1); an asymmetric split gives 9.08e-3, a 5% kernel-gradient error "
+       "6.7e-3",
+       {"apr_asymmetric_split", "kernel_norm", "break_symmetry"}},
       {"rho_l1_outside_apr_1d", "rho_l1_outside", "d1_apr_n256", CheckKind::below, 4.4e-3, 0.0, st,
-       "L1(rho) outside the zone, where APR runs the coarse lattice: measured 3.45e-3 (3.71e-3 with "
+       "L1(rho) outside the zone, where APR runs the coarse lattice: measured 3.43e-3 (3.71e-3 with "
        "number-density h) against the uniform coarse 4.40e-3; bound: the issue's 'must not degrade outside "
        "the zone', i.e. the coarse tube's value; a 5% kernel-gradient error gives 4.8e-2",
        {"kernel_norm", "break_symmetry"}},
       {"v_l1_outside_apr_1d", "v_l1_outside", "d1_apr_n256", CheckKind::below, 0.0100, 0.0, st,
-       "L1(v) outside the zone: measured 9.12e-3 (9.09e-3 with number-density h, 1.53e-2 with mass-based h "
-       "alone) against the uniform coarse 9.24e-3; bound: the coarse value +8% (noise radiated from the "
-       "zone); an asymmetric split gives 1.02e-2, a 5% kernel-gradient error 0.21",
+       "L1(v) outside the zone: measured 8.91e-3 (9.02e-3 with separation-only relaxation, 9.09e-3 with "
+       "number-density h, 1.53e-2 with mass-based h alone) against the uniform coarse 9.24e-3; bound: the "
+       "coarse value +8% (noise radiated from the zone); an asymmetric split gives 1.01e-2, a 5% "
+       "kernel-gradient error 0.21",
        {"apr_asymmetric_split", "kernel_norm", "break_symmetry"}},
-      {"v_l1_zone_apr_1d", "v_l1_zone", "d1_apr_n256", CheckKind::below, 0.011, 0.0, st,
-       "in-zone L1(v) of APR: measured 9.12e-3 (1.45e-2 with the parent's alpha for children, 2.46e-2 with "
-       "number-density h) against uniform coarse 7.13e-3 and fine 4.08e-3: APR is 28% WORSE than the coarse "
-       "tube in the zone's velocity (split noise of +-0.03 in the plateau behind the rarefaction), so the "
-       "issue's 'must improve inside' holds for rho, not for v; regression gate at measured +21%; an "
-       "asymmetric split gives 2.33e-2",
-       {"apr_asymmetric_split", "break_symmetry"}},
-      {"p_blip_contact_apr_1d", "p_blip_contact", "d1_apr_n256", CheckKind::below, 0.025, 0.0, st,
-       "largest |p/p* - 1| within 2h of the contact (inside the zone at t = 0.2): measured 1.94% with the "
-       "defaults (1.50% without the child relaxation, 1.03% with number-density h) against uniform coarse "
-       "1.77% and fine 1.08%: the relaxed children near the contact raise it; bound +29%; an asymmetric "
-       "split gives 2.68%, an asymmetric force 34.5%",
+      {"v_l1_zone_apr_1d", "v_l1_zone", "d1_apr_n256", CheckKind::below, 0.0100, 0.0, st,
+       "in-zone L1(v) of APR: measured 8.19e-3 (9.12e-3 with separation-only relaxation at gradient limit "
+       "0.1, 1.45e-2 with the parent's alpha for children, 2.46e-2 with number-density h) against uniform "
+       "coarse 7.13e-3 and fine 4.08e-3: APR is 15% WORSE than the coarse tube in the zone's velocity (split "
+       "noise in the plateau behind the rarefaction), so the issue's 'must improve inside' holds for rho, not "
+       "for v; regression gate at measured +22%; an asymmetric split gives 2.36e-2, a 5% kernel-gradient "
+       "error 1.69e-2",
+       {"apr_asymmetric_split", "kernel_norm", "break_symmetry"}},
+      {"p_blip_contact_apr_1d", "p_blip_contact", "d1_apr_n256", CheckKind::below, 0.020, 0.0, st,
+       "largest |p/p* - 1| within 2h of the contact (inside the zone at t = 0.2): measured 1.55% with the "
+       "defaults (1.94% with separation-only relaxation at gradient limit 0.1, 1.42% without the child "
+       "relaxation, 1.03% with number-density h) against uniform coarse 1.77% and fine 1.08%; bound +29%; an "
+       "asymmetric split gives 2.93%, an asymmetric force 34.4%",
        {"apr_asymmetric_split", "break_symmetry"}},
       {"energy_apr_1d", "energy_drift", "d1_apr_n256", CheckKind::conservation_bound, 7.5e-5, 0.0, st,
        "splits conserve energy exactly and merges put mu/2 |dv|^2 into heat; what is left is leapfrog error "
-       "of the relaxing children: measured 6.1e-5 (1.97e-4 with number-density h; uniform coarse 4.3e-5); "
-       "bound 1.23x (deterministic run); an asymmetric split gives 8.9e-5",
+       "of the relaxing children: measured 5.74e-5 (6.1e-5 with separation-only relaxation, 1.97e-4 with "
+       "number-density h; uniform coarse 4.3e-5); bound 1.31x (deterministic run); an asymmetric split gives "
+       "8.7e-5",
        {"apr_asymmetric_split", "break_symmetry"}},
       // 3D APR in Phantom's setup at nx = 32, the wide zone (slab across the tube, covered for x in
       // [-0.15, 0.25]) against uniform coarse (32) and fine (64, standard tier) tubes. Deterministic:
       // the same bits with 1 and 2 threads.
       {"rho_l1_zone_apr_3d", "rho_l1_zone", "d3_wide_apr_n32", CheckKind::below, 0.0245, 0.0, st,
-       "3D in-zone L1(rho) of APR: measured 2.13e-2 with the defaults (2.09e-2 with number-density h) "
+       "3D in-zone L1(rho) of APR: measured 2.14e-2 with the defaults (2.09e-2 with number-density h) "
        "against uniform coarse 2.45e-2 and fine 1.40e-2; the issue's target (within 10% of fine, 1.54e-2) is "
        "NOT met; bound: the coarse tube's value (APR must improve inside the zone); an asymmetric force "
        "gives 6.0e-2 (an asymmetric split and a 5% kernel-gradient error stay below it)",
        {"break_symmetry"}},
       {"rho_l1_outside_apr_3d", "rho_l1_outside", "d3_wide_apr_n32", CheckKind::below, 0.0094, 0.0, st,
-       "3D L1(rho) outside the zone: measured 8.98e-3 with the defaults against the uniform coarse 9.37e-3 "
+       "3D L1(rho) outside the zone: measured 8.86e-3 with the defaults against the uniform coarse 9.37e-3 "
        "(1.08e-2 with number-density h: the h ramp made 'must not degrade outside' hold); bound: the coarse "
        "tube's value; an asymmetric split gives 1.13e-2, a 5% kernel-gradient error 1.18e-2",
        {"apr_asymmetric_split", "kernel_norm", "break_symmetry"}},
       {"v_l1_outside_apr_3d", "v_l1_outside", "d3_wide_apr_n32", CheckKind::below, 0.019, 0.0, st,
-       "3D L1(v) outside the zone: measured 1.84e-2 with the defaults against the uniform coarse 1.90e-2 "
+       "3D L1(v) outside the zone: measured 1.85e-2 with the defaults against the uniform coarse 1.90e-2 "
        "(2.00e-2 with number-density h); bound: the coarse tube's value; an asymmetric split gives 2.22e-2, a "
        "5% kernel-gradient error 3.05e-2",
        {"apr_asymmetric_split", "kernel_norm", "break_symmetry"}},

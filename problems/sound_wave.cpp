@@ -350,28 +350,30 @@ APRSPH_PROBLEM(sound_wave) {
        "phase speed in the invariants) is damping and nonlinear residue: measured 2.5e-4 (3.0e-4 after five "
        "periods; 1.2e-3 with the continuum c); bound 4x; a 5% kernel-gradient error gives 6.1e-3",
        {"kernel_norm", "break_symmetry"}},
-      {"reflection_apr_1d_l1", "reflection", "d1_n64_apr_l1", CheckKind::below, 6e-3, 0.0, st,
+      {"reflection_apr_1d_l1", "reflection", "d1_n64_apr_l1", CheckKind::below, 4.8e-3, 0.0, st,
        "left-going fundamental after one period over the amplitude sent, APR noise subtracted (twin at "
-       "rest): measured 5.10e-3 with the defaults (3.63e-3 with the parent's alpha for children, 4.27e-4 "
-       "with number-density h: the h ramp and the children's viscosity trade reflection for the 3.7x smaller "
-       "blip), 20x the uniform floor 2.5e-4 and within the issue's 1%; bound 1.18x (deterministic run); an "
-       "asymmetric split gives 6.31e-3 (a 5% kernel-gradient error and constant alpha give less than the "
-       "correct solver, so neither is claimed)",
-       {"apr_asymmetric_split"}},
+       "rest): measured 3.67e-3 with the defaults (5.10e-3 with separation-only relaxation at gradient limit "
+       "0.1, 7.8e-3 with a translation that followed the wave's own gradient, 4.27e-4 with number-density h: "
+       "the h ramp and the children's viscosity trade reflection for the 5.7x smaller blip), 15x the uniform "
+       "floor 2.5e-4 and within the issue's 1%; bound 1.31x (deterministic run); an asymmetric split gives "
+       "5.23e-3, an asymmetric force 8.8e-2 (a 5% kernel-gradient error, 4.45e-3, and constant alpha stay "
+       "below the bound, so neither is claimed)",
+       {"apr_asymmetric_split", "break_symmetry"}},
       {"transmission_apr_1d_l1", "transmission", "d1_n64_apr_l1", CheckKind::above, 0.985, 0.0, st,
        "right-going fundamental after two crossings: measured 0.9920 (uniform lattice 0.9976: the children "
        "start at alpha_max and the zone's noise raises the switch); bound 0.7% below; constant alpha = 1 "
        "gives 0.935",
        {"no_viscosity_switch"}},
-      {"blip_max_apr_1d_l1", "blip_max", "d1_n64_apr_l1", CheckKind::below, 0.023, 0.0, st,
-       "peak |drho/rho - analytic| within 2h of the boundaries over every step: measured 1.76%, the static "
-       "box's first-step value (1.76%) unchanged by the 1e-4 wave; 6.56% with number-density h; bound 1.3x "
-       "as there; an asymmetric split gives 17.1%",
-       {"apr_asymmetric_split"}},
+      {"blip_max_apr_1d_l1", "blip_max", "d1_n64_apr_l1", CheckKind::below, 0.015, 0.0, st,
+       "peak |drho/rho - analytic| within 2h of the boundaries over every step: measured 1.16%, the static "
+       "box's value (1.16%) unchanged by the 1e-4 wave; 1.76% with separation-only relaxation, 6.56% with "
+       "number-density h; the issue's 1% is not met in 1D; bound 1.3x as there; an asymmetric split gives "
+       "16.2%, an asymmetric force 1.70%",
+       {"apr_asymmetric_split", "break_symmetry"}},
       {"momentum_apr_1d_l1", "momentum_drift", "d1_n64_apr_l1", CheckKind::conservation_bound, 1e-14, 0.0, st,
        "splits keep each parent's momentum and the pair forces stay antisymmetric across levels: measured "
-       "2.3e-17 of sum m(|v|+c); bound 1000x accumulation as for the uniform run; an asymmetric force makes "
-       "this run fail outright (negative u at t = 0.45)",
+       "1.0e-17 of sum m(|v|+c); bound 1000x accumulation as for the uniform run; an asymmetric force gives "
+       "1.0e-7 (before the pairs' translation it made this run fail, negative u at t = 0.45)",
        {"break_symmetry"}},
   };
   return p;

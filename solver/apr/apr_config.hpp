@@ -56,10 +56,13 @@ struct AprConfig {
   // ramp width (set_h_scale). 1: off.
   double h_boost = 1.0;
   // Relaxation of new children only (apr_relax.hpp): `relax_iterations` shifting steps
-  // dx = -relax_factor h^2 grad(rho)/rho (Lind et al. 2012), applied to the pair's separation only,
-  // so each pair keeps its centre of mass (momentum and angular momentum are untouched). 0: off.
+  // dx = -relax_factor h^2 grad(rho)/rho (Lind et al. 2012) of each pair's separation, at the
+  // children's own h, and with relax_translate of its centre of mass too, at the h the ramp gives
+  // them, after which the centre of mass and angular momentum of all new children together are
+  // restored. Momentum is untouched. 0: off.
   int relax_iterations = 0;
   double relax_factor = 0.1;
+  bool relax_translate = true;
   // Children whose kernel sees |grad rho| h / rho above this are not shifted (see apr_relax.hpp).
   double relax_gradient_limit = INFINITY;
   // Kernel used by the relaxation's density estimate (Apr<D> copies the simulation's).

@@ -32,8 +32,10 @@ std::vector<long> count_levels(const ParticleSet<D>& p, int max_level) {
 // on the zone test with the boundaries moved. w uses the particle's unscaled h
 // (h / h_scale^(1/d)): with the scaled h, s raised h, which widened the ramp, which raised s again,
 // and a Sod shock entering the ramp kicked the kinetic energy by 0.9% in one step.
+// `only`, if given, limits the update to those particles.
 template <int D>
-void set_h_scale(ParticleSet<D>& p, const AprZones<D>& zones, const AprConfig<D>& cfg) {
+void set_h_scale(ParticleSet<D>& p, const AprZones<D>& zones, const AprConfig<D>& cfg,
+                 const std::vector<std::size_t>* only = nullptr) {
   if (!(cfg.h_ramp > 0.0)) return;
   const double boost = std::pow(cfg.h_boost, D) - 1.0;
   // One level per zone only: with nested shells (3 levels, Mach-2 sweep in 1D) the ramp was
@@ -76,8 +78,15 @@ void set_h_scale(ParticleSet<D>& p, const AprZones<D>& zones, const AprConfig<D>
         s = 1.0 + boost * smooth(d / w);
       }
     }
+    // h follows the scale (h = h_fact (s m / rho)^(1/D)), so unscaled_h stays the particle's own
+    // until the next density solve: the merge reads it right after the children's early update.
+    if (p.h_scale[i] > 0.0) p.h[i] *= std::pow(s / p.h_scale[i], 1.0 / D);
     p.h_scale[i] = s;
   };
+  if (only) {
+    for (const std::size_t i : *only) one(i);
+    return;
+  }
   // Every particle (a sleeping one's scale is read at its next density solve): the merge has
   // renumbered the particles, so the active list no longer applies.
   for (std::size_t i = 0; i < p.size(); ++i) one(i);
@@ -101,6 +110,11 @@ AprLedger apr_update(ParticleSet<D>& p, const Box<D>& box, AprConfig<D>& cfg, do
   const std::size_t n0 = p.size();
   std::vector<std::array<std::size_t, 2>> leaves;
   ledger.splits = split_particles(p, box, zones, cfg, tree, active, cfg.relax_iterations > 0 ? &leaves : nullptr);
+  if (!leaves.empty()) {  // the children relax at the h they will have: their ramp scale first
+    std::vector<std::size_t> children;
+    for (const auto& [a, b] : leaves) children.insert(children.end(), {a, b});
+    set_h_scale(p, zones, cfg, &children);
+  }
   relax_children(p, box, cfg, leaves);
 
   // Candidates for merging: the active particles and every child made by the split.

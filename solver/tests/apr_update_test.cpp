@@ -172,8 +172,9 @@ TEST(AprUpdate, HRampIsOffInNestedShells) {
   EXPECT_GT(fine, 0);
 }
 
-// Child relaxation (apr_relax.hpp): pairs keep their centre of mass exactly; no child moves more
-// than a quarter of its pair's separation; children that see a resolved gradient stay put.
+// Child relaxation (apr_relax.hpp) without the translation: pairs keep their centre of mass
+// exactly; no child moves more than a quarter of its pair's separation; children that see a
+// resolved gradient stay put.
 TEST(AprRelax, KeepsCentresCapsMovesAndSparesResolvedGradients) {
   Box<2> box;
   box.periodic = {true, true};
@@ -196,6 +197,7 @@ TEST(AprRelax, KeepsCentresCapsMovesAndSparesResolvedGradients) {
     cfg.relax_iterations = 50;
     cfg.relax_factor = 1.0;
     cfg.relax_gradient_limit = limit;
+    cfg.relax_translate = false;
     std::vector<std::array<std::size_t, 2>> leaves;
     const AprZones<2> zones(cfg, box, std::vector<Vec<2>>{r.centre});
     split_particles<2>(p, box, zones, cfg, nullptr, nullptr, &leaves);
@@ -223,4 +225,123 @@ TEST(AprRelax, KeepsCentresCapsMovesAndSparesResolvedGradients) {
   const double limited_move = relax(b, 0.1);
   EXPECT_GT(free_move, 0.1 * (1.0 / 32) * 0.5);
   EXPECT_EQ(limited_move, 0.0);
+}
+
+// restore_centre_and_spin: after it, sum m dx = 0 and sum m dx x v = 0 to round-off; a second
+// call changes nothing (the correction is a projection); equal velocities (a singular system) work.
+template <int D>
+void check_restore(bool equal_velocities) {
+  ParticleSet<D> p;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<std::size_t> idx;
+  std::vector<Vec<D>> dx;
+  for (int i = 0; i < 40; ++i) {
+    Vec<D> x, v, d;
+    for (int k = 0; k < D; ++k) x[k] = u(rng), v[k] = equal_velocities ? 0.3 : u(rng), d[k] = 1e-3 * u(rng);
+    p.append(x, v, 1.0 + 0.5 * u(rng), 0.1, 1.0);
+    idx.push_back(static_cast<std::size_t>(i));
+    dx.push_back(d);
+  }
+  restore_centre_and_spin(p, idx, dx);
+  Vec<D> centre = Vec<D>::Zero();
+  Eigen::Vector3d spin = Eigen::Vector3d::Zero();
+  for (std::size_t a = 0; a < idx.size(); ++a) {
+    centre += p.mass[a] * dx[a];
+    Eigen::Vector3d d3 = Eigen::Vector3d::Zero(), v3 = Eigen::Vector3d::Zero();
+    for (int k = 0; k < D; ++k) d3[k] = dx[a][k], v3[k] = p.vel[a][k];
+    spin += p.mass[a] * d3.cross(v3);
+  }
+  EXPECT_LT(centre.norm(), 1e-16);
+  if (D > 1) {
+    EXPECT_LT(spin.norm(), 1e-16);
+  }
+  const std::vector<Vec<D>> once = dx;
+  restore_centre_and_spin(p, idx, dx);
+  for (std::size_t a = 0; a < idx.size(); ++a) EXPECT_LT((dx[a] - once[a]).norm(), 1e-18);
+}
+
+TEST(AprRelax, RestoreCentreAndSpinIsAProjection1D) { check_restore<1>(false); }
+TEST(AprRelax, RestoreCentreAndSpinIsAProjection2D) { check_restore<2>(false); }
+TEST(AprRelax, RestoreCentreAndSpinIsAProjection3D) { check_restore<3>(false); }
+TEST(AprRelax, RestoreCentreAndSpinWithEqualVelocities3D) { check_restore<3>(true); }
+
+// The translation in a 3D box of moving gas: the pairs' centres move, while the centre of mass and
+// the angular momentum of all the children together stay to round-off.
+TEST(AprRelax, TranslationMovesPairsButKeepsCentreAndSpin) {
+  Box<3> box;
+  box.periodic = {true, true, true};
+  ParticleSet<3> p = periodic_scene<3>(10, 3, box);
+  p.enable_apr();
+  AprConfig<3> cfg;
+  AprRegion<3> r;
+  r.centre = Vec<3>(0.5, 0.5, 0.5);
+  r.inner_radius = 0.3;
+  cfg.regions.push_back(r);
+  cfg.split_nn_factor = 0.5;
+  cfg.split_h_factor = 1.0;
+  cfg.relax_iterations = 20;
+  cfg.relax_factor = 0.3;
+  std::vector<std::array<std::size_t, 2>> leaves;
+  const AprZones<3> zones(cfg, box, std::vector<Vec<3>>{r.centre});
+  split_particles<3>(p, box, zones, cfg, nullptr, nullptr, &leaves);
+  ASSERT_GT(leaves.size(), 20u);
+  std::vector<Vec<3>> before;
+  for (const auto& [a, b] : leaves) before.push_back(p.pos[a]), before.push_back(p.pos[b]);
+  relax_children(p, box, cfg, leaves);
+  Vec<3> centre = Vec<3>::Zero(), spin = Vec<3>::Zero();
+  double centre_moved = 0.0, scale = 0.0;
+  for (std::size_t k = 0; k < leaves.size(); ++k) {
+    const auto [a, b] = leaves[k];
+    const Vec<3> da = box.separation(p.pos[a], before[2 * k]), db = box.separation(p.pos[b], before[2 * k + 1]);
+    centre += p.mass[a] * da + p.mass[b] * db;
+    spin += p.mass[a] * da.cross(p.vel[a]) + p.mass[b] * db.cross(p.vel[b]);
+    centre_moved = std::max(centre_moved, (0.5 * (da + db)).norm());
+    scale += p.mass[a] * da.norm() + p.mass[b] * db.norm();
+  }
+  EXPECT_GT(centre_moved, 1e-4 / 10);  // pairs do translate (a lattice spacing is 0.1)
+  EXPECT_LT(centre.norm(), 1e-14 * scale);
+  EXPECT_LT(spin.norm(), 1e-14 * scale);
+}
+
+// The translation undoes the dipole at a 1D refinement boundary: the kernel density at the h the
+// update leaves (the ramp's) is more even with it than with the separation alone.
+TEST(AprRelax, TranslationEvensTheBoundaryDipoleIn1D) {
+  auto peak = [](bool translate) {
+    Box<1> box;
+    box.periodic = {true};
+    ParticleSet<1> p;
+    test_util::fill_lattice(p, box, 64, 1.0, 1.0, 1.0);
+    AprConfig<1> cfg;
+    AprRegion<1> r;
+    r.centre = Vec<1>(0.5);
+    r.inner_radius = 0.25;
+    cfg.regions.push_back(r);
+    cfg.split_nn_factor = 0.5;
+    cfg.split_h_factor = 1.0;
+    cfg.h_ramp = 8.0;
+    cfg.relax_iterations = 20;
+    cfg.relax_factor = 0.3;
+    cfg.relax_translate = translate;
+    cfg.relax_gradient_limit = 0.05;
+    apr_update(p, box, cfg, 0.0);
+    // Each particle's density at its own h from h = h_fact s m / rho (h_fact 1, s the ramp scale),
+    // iterated to a fixed point, as the density solve would.
+    double worst = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      double h = p.h[i], rho = 0.0;
+      for (int it = 0; it < 200; ++it) {
+        rho = 0.0;
+        for (std::size_t j = 0; j < p.size(); ++j)
+          rho += p.mass[j] * kernels::Bound<kernels::Quintic, 1>::w(box.separation(p.pos[i], p.pos[j]).norm(), h);
+        h = 0.5 * h + 0.5 * p.h_scale[i] * p.mass[i] / rho;
+      }
+      worst = std::max(worst, std::abs(rho - 1.0));
+    }
+    return worst;
+  };
+  // Measured: 1.46% without the translation, 0.84% with it.
+  const double separation_only = peak(false), with_translation = peak(true);
+  EXPECT_GT(separation_only, 0.012);
+  EXPECT_LT(with_translation, 0.7 * separation_only);
 }

@@ -25,9 +25,14 @@ namespace aprsph::verification {
 //   ramp a 1D fine particle has h = 2 fine spacings, where the quintic pairs;
 // - new children start with alpha_max (apr.child_alpha_max): the switch decays it within ~30
 //   steps and the split noise with it (1D Sod in the zone: L1(v) 1.45e-2 -> 9.1e-3);
-// - 20 relaxation iterations of new children (factor 0.3): 3D blip 4.1 -> 2.6%; children that
-//   see a resolved gradient (|grad rho| h / rho > 0.1) are left alone (Sod: contact pressure blip
-//   2.42 -> 2.10%, L1(rho) outside the zone 3.80e-3 -> 3.46e-3; the static boxes unchanged).
+// - 20 relaxation iterations of new children (factor 0.3), pairs translating as well as
+//   separating (apr.relax_translate; apr_relax.hpp): static-box blip 1D 1.76 -> 1.16%, 2D
+//   0.93 -> 0.57%, 3D 10^3 2.66 -> 0.81%, 16^3 1.13 -> 0.49%; children that see a resolved
+//   gradient (|grad rho| h / rho > 0.05) are left alone. The limit was 0.1 before the
+//   translation; at 0.05 it also stops the separation of children at the boundary whose own
+//   kernel sees the coarse lattice (1D Sod in the zone: L1(rho) 5.20e-3 -> 4.74e-3, 1.06x the fine
+//   tube; sound-wave reflection 5.6e-3 -> 3.7e-3), at the cost of the Mach-2 sweep's lone
+//   leading-edge pairs, which now stay as split (velocity noise 0.54 -> 0.95%).
 inline void declare_apr_params(ParamSet& p, long levels = 0, double radius = 0.25, double centre_x = 0.5,
                                double buffer = 0.02) {
   using P = ParamSet;
@@ -50,10 +55,13 @@ inline void declare_apr_params(ParamSet& p, long levels = 0, double radius = 0.2
             P::in_range(1.0, 2.0));
   p.declare("apr.relax_iterations", 20L, "shifting iterations applied to new children only (0: none)",
             P::in_range(0, 50));
-  p.declare("apr.relax_gradient_limit", 0.1,
+  p.declare("apr.relax_gradient_limit", 0.05,
             "children seeing |grad rho| h / rho above this are not relaxed (a shock or contact)", P::greater_than(0.0));
   p.declare("apr.relax_factor", 0.3, "shift per iteration, dx = -relax_factor h^2 grad(rho)/rho",
             P::in_range(0.0, 1.0));
+  p.declare("apr.relax_translate", true,
+            "relaxation also moves pairs' centres of mass (at the ramped h), restoring the new children's "
+            "centre of mass and spin together (false: each pair about its own centre)");
 }
 
 inline bool apr_on(const ParamSet& p) { return p.integer("apr.levels") > 0; }
@@ -105,6 +113,7 @@ AprConfig<D> apr_config_from(const ParamSet& p, const Box<D>& box) {
   c.h_boost = p.real("apr.h_boost");
   c.relax_factor = p.real("apr.relax_factor");
   c.relax_gradient_limit = p.real("apr.relax_gradient_limit");
+  c.relax_translate = p.boolean("apr.relax_translate");
   return c;
 }
 
