@@ -356,9 +356,10 @@ APRSPH_PROBLEM(sound_wave) {
        "0.1, 7.8e-3 with a translation that followed the wave's own gradient, 4.27e-4 with number-density h: "
        "the h ramp and the children's viscosity trade reflection for the 5.7x smaller blip), 15x the uniform "
        "floor 2.5e-4 and within the issue's 1%; bound 1.31x (deterministic run); an asymmetric split gives "
-       "5.23e-3, an asymmetric force 8.8e-2 (a 5% kernel-gradient error, 4.45e-3, and constant alpha stay "
-       "below the bound, so neither is claimed)",
-       {"apr_asymmetric_split", "break_symmetry"}},
+       "5.23e-3, an asymmetric force 8.8e-2, translating the pairs along the wave's own gradient too 5.19e-3 "
+       "(a 5% kernel-gradient error, 4.45e-3, and constant alpha stay below the bound, so neither is "
+       "claimed)",
+       {"apr_asymmetric_split", "break_symmetry", "apr_relax_no_reference"}},
       {"transmission_apr_1d_l1", "transmission", "d1_n64_apr_l1", CheckKind::above, 0.985, 0.0, st,
        "right-going fundamental after two crossings: measured 0.9920 (uniform lattice 0.9976: the children "
        "start at alpha_max and the zone's noise raises the switch); bound 0.7% below; constant alpha = 1 "

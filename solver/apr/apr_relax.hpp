@@ -175,7 +175,7 @@ void relax_children(ParticleSet<D>& p, const Box<D>& box, const AprConfig<D>& cf
     std::vector<double> limit(pairs.size());
     for (std::size_t k = 0; k < pairs.size(); ++k)
       limit[k] = 0.25 * box.separation(p.pos[pairs[k][0]], p.pos[pairs[k][1]]).norm();
-    if (cfg.relax_translate)
+    if (cfg.relax_translate && !cfg.defects.apr_relax_no_reference)
       for (std::size_t c = 0; c < n; ++c) g0[c] = parents_gradient(c, h_own[c] * std::pow(2.0, 1.0 / D));
     auto capped = [&](std::size_t c, const Vec<D>& m) {
       const Vec<D> next = total[c] + m;

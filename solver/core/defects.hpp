@@ -12,6 +12,7 @@ struct InjectedDefects {
   bool no_viscosity_switch = false;  // alpha = alpha_max everywhere (the switch is lost)
   bool apr_asymmetric_split = false;   // one child stays on the parent, the other sits d away
   bool apr_merge_no_energy_fix = false;  // merge drops mu/2 |v1 - v2|^2 (Phantom's plain average)
+  bool apr_relax_no_reference = false;   // relaxed pairs translate along the flow's own gradient too
 
   // Parses a defect name; returns false for an unknown one.
   bool set(const std::string& name) {
@@ -21,6 +22,7 @@ struct InjectedDefects {
     else if (name == "no_viscosity_switch") no_viscosity_switch = true;
     else if (name == "apr_asymmetric_split") apr_asymmetric_split = true;
     else if (name == "apr_merge_no_energy_fix") apr_merge_no_energy_fix = true;
+    else if (name == "apr_relax_no_reference") apr_relax_no_reference = true;
     else return false;
     return true;
   }
