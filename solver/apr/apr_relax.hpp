@@ -18,8 +18,9 @@
 //   at rest the splits on opposite sides of a zone need opposite translations, so it is ~0 there;
 //   a lone pair, as at a moving zone's leading edge, cannot translate at all).
 // Static box peak blip (1D nx 64 / 2D 24^2 / 3D 10^3): separation only 1.76 / 0.93 / 2.66%; with
-// the translation 1.20 / 0.58 / 0.81%. Separation and translation both at the ramped h gave
-// 1.32 / 0.56 / 0.83% but doubled the Mach-2 sweep's velocity noise (0.54 -> 1.63%).
+// the translation 1.20 / 0.58 / 0.81% (1.16 / 0.57 / 0.81% with the catalogue's gradient limit
+// 0.05). Separation and translation both at the ramped h gave 1.32 / 0.56 / 0.83% but tripled the
+// Mach-2 sweep's velocity noise (0.54 -> 1.63%).
 #pragma once
 #include <Eigen/Dense>
 #include <array>
@@ -136,8 +137,9 @@ void relax_children(ParticleSet<D>& p, const Box<D>& box, const AprConfig<D>& cf
     };
     // Child c's shift at h: s = -f h^2 (grad rho - g0)/rho, capped at 0.1 h per step. For the
     // translation g0 is the parents' gradient, so only the gradient the split added moves the pair,
-    // not a resolved physical one (a 1e-4 sound wave's: 20 steps at factor 0.3 otherwise displaced
-    // 1D children by 6% of the wave's displacement and raised its reflection from 5.1e-3 to 7.8e-3).
+    // not a resolved physical one (a 1e-4 sound wave's: 20 steps at factor 0.3 otherwise displace
+    // 1D children by ~6% of the wave's displacement; its reflection rose from 5.6e-3 to 7.8e-3 at
+    // gradient limit 0.1, from 3.7e-3 to 5.2e-3 at 0.05, the defect apr_relax_no_reference).
     // The separation takes g0 = 0: a smooth gradient cancels between the two children, and near
     // a sharp one the parents' gradient at the parent's h is not the one at the child's (1D Sod:
     // subtracting it raised the zone's L1(rho) from 4.74e-3 to 5.12e-3).
