@@ -89,27 +89,36 @@ TEST(AprUpdate, ActiveListRestrictsSplitting) {
 // The h ramp: a fine particle at the zone boundary gets h_scale 2 (the coarse level's h), one deeper
 // than the ramp width gets 1, coarse particles 1; in between it falls monotonically with depth.
 namespace {
-// A 1D lattice of 256 with the zone |x - 0.5| < inner (and `levels` - 1 shells of 0.1 beyond)
-// after one update with h_ramp 4 and `boost`.
-ParticleSet<1> ramped_lattice(double boost, int levels = 1, double inner = 0.25) {
+// A periodic 1D lattice of n with the zone |x - 0.5| < inner (one level, children 0.5 r_nn apart)
+// after one update with the settings `configure` adds.
+template <class F>
+ParticleSet<1> updated_lattice(int n, double inner, F&& configure) {
   Box<1> box;
   box.periodic = {true};
   ParticleSet<1> p;
-  test_util::fill_lattice(p, box, 256, 1.0, 1.0, 1.0);
+  test_util::fill_lattice(p, box, n, 1.0, 1.0, 1.0);
   AprConfig<1> cfg;
   AprRegion<1> r;
   r.centre = Vec<1>(0.5);
   r.inner_radius = inner;
-  r.shell_width = 0.1;
-  r.levels = levels;
   cfg.regions.push_back(r);
-  cfg.max_level = levels;
   cfg.split_nn_factor = 0.5;
   cfg.split_h_factor = 1.0;
-  cfg.h_ramp = 4.0;
-  cfg.h_boost = boost;
+  configure(cfg);
   apr_update(p, box, cfg, 0.0);
   return p;
+}
+
+// A 1D lattice of 256 with the zone |x - 0.5| < inner (and `levels` - 1 shells of 0.1 beyond)
+// after one update with h_ramp 4 and `boost`.
+ParticleSet<1> ramped_lattice(double boost, int levels = 1, double inner = 0.25) {
+  return updated_lattice(256, inner, [&](AprConfig<1>& cfg) {
+    cfg.regions[0].shell_width = 0.1;
+    cfg.regions[0].levels = levels;
+    cfg.max_level = levels;
+    cfg.h_ramp = 4.0;
+    cfg.h_boost = boost;
+  });
 }
 }  // namespace
 
@@ -310,21 +319,13 @@ TEST(AprRelax, TranslationEvensTheBoundaryDipoleIn1D) {
   auto peak = [](bool translate) {
     Box<1> box;
     box.periodic = {true};
-    ParticleSet<1> p;
-    test_util::fill_lattice(p, box, 64, 1.0, 1.0, 1.0);
-    AprConfig<1> cfg;
-    AprRegion<1> r;
-    r.centre = Vec<1>(0.5);
-    r.inner_radius = 0.25;
-    cfg.regions.push_back(r);
-    cfg.split_nn_factor = 0.5;
-    cfg.split_h_factor = 1.0;
-    cfg.h_ramp = 8.0;
-    cfg.relax_iterations = 20;
-    cfg.relax_factor = 0.3;
-    cfg.relax_translate = translate;
-    cfg.relax_gradient_limit = 0.05;
-    apr_update(p, box, cfg, 0.0);
+    const ParticleSet<1> p = updated_lattice(64, 0.25, [&](AprConfig<1>& cfg) {
+      cfg.h_ramp = 8.0;
+      cfg.relax_iterations = 20;
+      cfg.relax_factor = 0.3;
+      cfg.relax_translate = translate;
+      cfg.relax_gradient_limit = 0.05;
+    });
     // Each particle's density at its own h from h = h_fact s m / rho (h_fact 1, s the ramp scale),
     // iterated to a fixed point, as the density solve would.
     double worst = 0.0;
