@@ -181,6 +181,27 @@ TEST(AprUpdate, HRampIsOffInNestedShells) {
   EXPECT_GT(fine, 0);
 }
 
+namespace {
+// Splits the particles of `p` inside the ball of `radius` about the box centre (children 0.5 r_nn
+// apart) with the relaxation settings `configure` adds; returns the config and the new pairs.
+template <int D, class F>
+std::pair<AprConfig<D>, std::vector<std::array<std::size_t, 2>>> split_in_ball(ParticleSet<D>& p, const Box<D>& box,
+                                                                               double radius, F&& configure) {
+  AprConfig<D> cfg;
+  AprRegion<D> r;
+  r.centre = Vec<D>::Constant(0.5);
+  r.inner_radius = radius;
+  cfg.regions.push_back(r);
+  cfg.split_nn_factor = 0.5;
+  cfg.split_h_factor = 1.0;
+  configure(cfg);
+  std::vector<std::array<std::size_t, 2>> leaves;
+  const AprZones<D> zones(cfg, box, std::vector<Vec<D>>{r.centre});
+  split_particles<D>(p, box, zones, cfg, nullptr, nullptr, &leaves);
+  return {cfg, leaves};
+}
+}  // namespace
+
 // Child relaxation (apr_relax.hpp) without the translation: pairs keep their centre of mass
 // exactly; no child moves more than a quarter of its pair's separation; children that see a
 // resolved gradient stay put.
@@ -196,20 +217,12 @@ TEST(AprRelax, KeepsCentresCapsMovesAndSparesResolvedGradients) {
     return p;
   };
   auto relax = [&](ParticleSet<2>& p, double limit) {
-    AprConfig<2> cfg;
-    AprRegion<2> r;
-    r.centre = Vec<2>(0.5, 0.5);
-    r.inner_radius = 0.2;
-    cfg.regions.push_back(r);
-    cfg.split_nn_factor = 0.5;
-    cfg.split_h_factor = 1.0;
-    cfg.relax_iterations = 50;
-    cfg.relax_factor = 1.0;
-    cfg.relax_gradient_limit = limit;
-    cfg.relax_translate = false;
-    std::vector<std::array<std::size_t, 2>> leaves;
-    const AprZones<2> zones(cfg, box, std::vector<Vec<2>>{r.centre});
-    split_particles<2>(p, box, zones, cfg, nullptr, nullptr, &leaves);
+    const auto [cfg, leaves] = split_in_ball<2>(p, box, 0.2, [&](AprConfig<2>& c) {
+      c.relax_iterations = 50;
+      c.relax_factor = 1.0;
+      c.relax_gradient_limit = limit;
+      c.relax_translate = false;
+    });
     std::vector<Vec<2>> before;
     for (const auto& [a, b] : leaves) before.push_back(0.5 * (p.pos[a] + p.pos[b]));
     std::vector<double> sep;
@@ -282,18 +295,10 @@ TEST(AprRelax, TranslationMovesPairsButKeepsCentreAndSpin) {
   box.periodic = {true, true, true};
   ParticleSet<3> p = periodic_scene<3>(10, 3, box);
   p.enable_apr();
-  AprConfig<3> cfg;
-  AprRegion<3> r;
-  r.centre = Vec<3>(0.5, 0.5, 0.5);
-  r.inner_radius = 0.3;
-  cfg.regions.push_back(r);
-  cfg.split_nn_factor = 0.5;
-  cfg.split_h_factor = 1.0;
-  cfg.relax_iterations = 20;
-  cfg.relax_factor = 0.3;
-  std::vector<std::array<std::size_t, 2>> leaves;
-  const AprZones<3> zones(cfg, box, std::vector<Vec<3>>{r.centre});
-  split_particles<3>(p, box, zones, cfg, nullptr, nullptr, &leaves);
+  const auto [cfg, leaves] = split_in_ball<3>(p, box, 0.3, [](AprConfig<3>& c) {
+    c.relax_iterations = 20;
+    c.relax_factor = 0.3;
+  });
   ASSERT_GT(leaves.size(), 20u);
   std::vector<Vec<3>> before;
   for (const auto& [a, b] : leaves) before.push_back(p.pos[a]), before.push_back(p.pos[b]);
