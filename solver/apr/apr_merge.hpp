@@ -16,10 +16,10 @@
 namespace aprsph {
 
 // Pairs `idx` by recursive bisection at the (even) median along the longest axis of the bounding
-// box, down to leaves of two (O(N log N)); at most one particle is left unpaired.
+// box of `pos`, down to leaves of two (O(N log N)); at most one particle is left unpaired.
 // An explicit stack keeps deep, lopsided distributions off the call stack.
 template <int D>
-std::vector<std::array<int, 2>> merge_pairs(const ParticleSet<D>& p, std::vector<int> idx) {
+std::vector<std::array<int, 2>> merge_pairs(const std::vector<Vec<D>>& pos, std::vector<int> idx) {
   std::vector<std::array<int, 2>> pairs;
   std::vector<std::pair<int, int>> stack{{0, static_cast<int>(idx.size())}};
   while (!stack.empty()) {
@@ -30,10 +30,10 @@ std::vector<std::array<int, 2>> merge_pairs(const ParticleSet<D>& p, std::vector
       pairs.push_back({idx[b], idx[b + 1]});
       continue;
     }
-    Vec<D> lo = p.pos[idx[b]], hi = lo;
+    Vec<D> lo = pos[idx[b]], hi = lo;
     for (int k = b; k < e; ++k) {
-      lo = lo.cwiseMin(p.pos[idx[k]]);
-      hi = hi.cwiseMax(p.pos[idx[k]]);
+      lo = lo.cwiseMin(pos[idx[k]]);
+      hi = hi.cwiseMax(pos[idx[k]]);
     }
     int axis = 0;
     (hi - lo).maxCoeff(&axis);
@@ -44,13 +44,38 @@ std::vector<std::array<int, 2>> merge_pairs(const ParticleSet<D>& p, std::vector
     auto first = idx.begin() + b, last = idx.begin() + e;
     auto mid = first + 2 * ((e - b + 2) / 4);
     std::nth_element(first, mid, last, [&](int x, int y) {
-      return p.pos[x][axis] < p.pos[y][axis] || (p.pos[x][axis] == p.pos[y][axis] && x < y);
+      return pos[x][axis] < pos[y][axis] || (pos[x][axis] == pos[y][axis] && x < y);
     });
     const int m_idx = static_cast<int>(mid - idx.begin());
     stack.push_back({m_idx, e});
     stack.push_back({b, m_idx});
   }
   return pairs;
+}
+
+// The same on the particles' stored (wrapped) positions.
+template <int D>
+std::vector<std::array<int, 2>> merge_pairs(const ParticleSet<D>& p, std::vector<int> idx) {
+  return merge_pairs<D>(p.pos, std::move(idx));
+}
+
+// Candidates' positions for the pairing, unwrapped about the nearest zone centre (minimum image):
+// fine particles leaving a zone that straddles a periodic edge lie on both sides of it, and in
+// wrapped coordinates the bisection put neighbours across the edge into different halves, so
+// they were never paired (each waited, deferred, for a partner further away).
+template <int D>
+std::vector<Vec<D>> unwrapped_about_zones(const ParticleSet<D>& p, const Box<D>& box, const std::vector<int>& idx,
+                                          const std::vector<Vec<D>>& centres) {
+  std::vector<Vec<D>> y(p.size(), Vec<D>::Zero());
+  for (int i : idx) {
+    y[i] = p.pos[i];
+    double best = INFINITY;
+    for (const auto& c : centres) {
+      const Vec<D> d = box.separation(p.pos[i], c);
+      if (d.squaredNorm() < best) best = d.squaredNorm(), y[i] = c + d;
+    }
+  }
+  return y;
 }
 
 // A particle's smoothing length without the h ramp's scale (apr_update.cpp, set_h_scale).
@@ -133,7 +158,8 @@ void merge_particles(ParticleSet<D>& p, const Box<D>& box, const AprZones<D>& zo
       if (is_candidate[i] && !drop[i] && !p.fixed[i] && p.level[i] == level && zones.target(p.pos[i]) < level)
         idx.push_back(static_cast<int>(i));
     if (idx.size() < 2) continue;
-    for (const auto& pr : merge_pairs(p, std::move(idx))) {
+    const std::vector<Vec<D>> y = unwrapped_about_zones(p, box, idx, zones.centres());
+    for (const auto& pr : merge_pairs<D>(y, std::move(idx))) {
       const int a = pr[0], b = pr[1];
       // The unscaled h: the h ramp gives children near the boundary the coarse h, and 1.5 coarse
       // h let a 1D Sod run merge two interleaved pairs into particles 0.15 h apart.

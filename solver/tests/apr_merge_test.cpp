@@ -229,3 +229,35 @@ TEST(AprMerge, DistantPairsAreNotMerged) {
   EXPECT_EQ(run(0.02), std::make_pair(1L, 0L));  // 1 h apart: neighbours
   EXPECT_EQ(run(0.2), std::make_pair(0L, 1L));   // 10 h apart
 }
+
+// Neighbours on both sides of a periodic edge are paired: positions are unwrapped about the zone
+// centre before the bisection. In wrapped coordinates the four candidates 0.002, 0.4, 0.404,
+// 0.998 were split in the middle, giving the pairs (0.002, 0.4) and (0.404, 0.998), both too far
+// apart to merge.
+TEST(AprMerge, PairsAcrossAPeriodicEdge) {
+  ParticleSet<1> p(true);
+  Box<1> box;
+  box.periodic = {true};
+  for (double x : {0.998, 0.002, 0.4, 0.404}) {
+    p.append(Vec<1>(x), Vec<1>::Zero(), 0.01, 0.01, 1.0);
+    p.level.back() = 1;
+  }
+  AprConfig<1> cfg;
+  AprRegion<1> r;
+  r.centre = Vec<1>(0.7);
+  r.inner_radius = 0.05;
+  r.levels = 1;
+  cfg.regions.push_back(r);
+  cfg.max_level = 1;
+  std::vector<char> candidate(p.size(), 1), drop(p.size(), 0);
+  AprLedger ledger;
+  const std::vector<Vec<1>> centres{Vec<1>(0.7)};
+  merge_particles(p, box, AprZones<1>(cfg, box, centres), cfg, candidate, drop, ledger);
+  EXPECT_EQ(ledger.merges, 2);
+  EXPECT_EQ(ledger.deferred, 0);
+  // The pair across the edge merged at its centre of mass, x = 0 (wrapped into the box).
+  bool at_edge = false;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!drop[i] && p.level[i] == 0) at_edge |= std::min(p.pos[i][0], 1.0 - p.pos[i][0]) < 1e-12;
+  EXPECT_TRUE(at_edge);
+}
