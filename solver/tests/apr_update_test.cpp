@@ -57,8 +57,14 @@ void sweep(int n, int levels, double buffer) {
   EXPECT_LE(std::abs(b.mass - a.mass), 1e-10 * a.mass);
   for (int k = 0; k < D; ++k) EXPECT_LE(std::abs(b.momentum[k] - a.momentum[k]), 1e-10 * a.momentum_scale);
   EXPECT_LE(std::abs(b.energy() - a.energy()), 1e-10 * a.energy());
-  // The kinetic energy moved into heat is real (so the energy check is not trivial).
-  EXPECT_LT(b.kinetic, a.kinetic);
+  // The kinetic energy moved into heat is real in 2D and 3D, where pairs of non-siblings (with
+  // different velocities) merge, so the energy check is not trivial there. In 1D the tree pairs
+  // siblings only, whose velocities are equal here: no heat. (Before the positions were unwrapped
+  // about the zone centre, pairs across the periodic edge were non-siblings in 1D too.)
+  if (D > 1)
+    EXPECT_LT(b.kinetic, a.kinetic);
+  else
+    EXPECT_NEAR(b.kinetic, a.kinetic, 1e-12 * a.kinetic);
   // The refined set stays bounded: the region's volume, not the history, sets the count.
   EXPECT_LT(p.size(), static_cast<std::size_t>(std::pow(n, D)) * (1u << levels));
 }
