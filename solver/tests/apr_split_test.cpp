@@ -415,10 +415,11 @@ TEST(AprSplit, SplitsAndMergesInAPeriodicSlabConserve) {
   EXPECT_LE(std::abs(b.thermal - a.thermal), 1e-14 * a.thermal);
 
   // The zone moves to x = -0.35 (its slab spans [-0.5, -0.2]): the old slab's children merge
-  // (energy-conserving merges: kinetic + thermal stays), the new slab splits. Measured: 1785 of
-  // the 1879 pairs merge in three updates, and further updates add almost none; the merge tree
-  // bisects unwrapped coordinates, so it never pairs particles across a periodic edge (the same
-  // particles with y and z open: 1872).
+  // (energy-conserving merges: kinetic + thermal stays), the new slab splits. Measured: 1787 of
+  // the 1879 pairs merge in three updates, and further updates add almost none. The merge tree
+  // bisects positions unwrapped about the zone centre, but the slab spans the whole periodic
+  // cross-section, so its candidates still straddle the cut (the antipode in y and z) and pairs
+  // across it are not found (the same particles with y and z open: 1872).
   cfg.regions[0].centre[0] = -0.35;
   long merges = 0;
   for (int s = 0; s < 3; ++s) merges += apr_update(p, box, cfg, 0.0).merges;
