@@ -62,6 +62,10 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& remedies() 
       {"ramp8_relax20_nopeak", {"peak_gradient=false"}},
       {"ramp8_relax20_boost12", {"apr.h_boost=1.2"}},
       {"ramp8_relax20_hfact13", {"h_fact=1.3"}},
+      // Wendland C4 needs no peak gradient against pairing at the ramp's h. Peak blip 1D 0.97%
+      // (h_fact 1.4: 1.18%, at the coarse particle next to the boundary in the first step), 2D
+      // 1.27% (1.86%), against the default's 1.16% and 0.67%; 1D energy drift 6.9e-4 (5.3e-5).
+      {"ramp8_relax20_wendland4_hfact15", {"kernel=wendland4", "h_fact=1.5", "peak_gradient=false"}},
       {"buffer_sep050_relax5", off({"number_density_h=true", "apr.relax_iterations=5", "apr.relax_factor=0.1", "apr.relax_gradient_limit=1e30"})},
       {"buffer_sep050_relax20", off({"number_density_h=true", "apr.relax_iterations=20", "apr.relax_factor=0.1",
                                            "apr.relax_gradient_limit=1e30"})},
