@@ -228,8 +228,10 @@ std::vector<RunSpec> apr_comparison(long dim, long nx) {
 //   [-0.03, 0.23] at nx = 64 (w = 0.074) and [-0.04, 0.24] at 128 (w = 0.056). Uniform 64, APR 64,
 //   Phantom's own tube (d3_phantom_wendland2, the fine run of APR 64), APR 128 (the issue's
 //   configuration), and APR 128 with the previous defaults (number-density h). The fine run of APR 128 (nx = 256,
-//   663,552 particles) is left out: 16x the updates of uniform 128 (98-135 s on 2 shared cores),
-//   26-36 min.
+//   663,552 particles) is left out: 16x the updates of uniform 128, 31 min on one core. Measured
+//   once (`aprsph --threads 1 run sod_shock --set dim=3 --set nx=256 --set gamma=1.6666666666666667
+//   --set kernel=wendland2 --set h_fact=1.3`): zone L1(rho) 6.82e-3, L1(v) 4.24e-3, outside
+//   6.08e-3 and 5.88e-3, 522 steps, 3.46e8 particle updates (APR 128: 3.02e7).
 std::vector<RunSpec> apr_comparison_3d(Tier t) {
   const std::vector<std::string> wide{"apr.centre_x=0.05", "apr.radius=0.25"};
   // The previous defaults (number-density h, no ramp, no child relaxation), for comparison.
