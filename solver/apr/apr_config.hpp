@@ -48,6 +48,12 @@ struct AprConfig {
   // are candidates, and two-per-leaf pairing of a sparse set can pick particles far apart, whose
   // centre of mass may sit on another particle (a 1D derefine run then collapsed h to 1e-13).
   double merge_radius_h = 1.5;
+  // Siblings first: two candidates of one level with the same parent are paired before the
+  // kd-tree pairs the rest. Children that travelled together (a zone sweeping through a gas) then
+  // merge back into their parent's place; the tree alone paired non-siblings in 2D and 3D whose
+  // centre of mass could fall a third of a spacing from another particle (Mach-2 sweep: 2D peak
+  // blip 18.9 -> 3.1%, 3D 14.1 -> 1.6%, v_noise 2.0 -> 0.44% and 1.1 -> 0.15%).
+  bool merge_siblings = true;
   // h ramp: a particle within h_ramp coarse smoothing lengths inside its zone boundary takes a
   // larger h, up to that of the next coarser level at the boundary (smoothstep in depth), so its
   // kernel samples the coarse particles beyond as well as they sample it. 0: off.

@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <utility>
+#include <unordered_map>
 #include <vector>
 
 #include "solver/apr/apr_ledger.hpp"
@@ -139,6 +140,25 @@ void write_merged(ParticleSet<D>& p, int a, int b, const MergedPair<D>& s) {
   p.level[a] = static_cast<std::int8_t>(p.level[a] - 1);
 }
 
+// Pairs the candidates `idx` that share a parent (in order of appearance; particles without a
+// parent, as at t = 0, never pair here) and removes them from `idx`.
+template <int D>
+std::vector<std::array<int, 2>> take_sibling_pairs(const ParticleSet<D>& p, std::vector<int>& idx) {
+  std::vector<std::array<int, 2>> pairs;
+  std::unordered_map<ParticleId, int> first;  // parent id -> the first candidate seen, -1 once paired
+  std::vector<char> taken(p.size(), 0);
+  for (int i : idx) {
+    if (p.parent_id[i] == 0) continue;
+    const auto [it, fresh] = first.emplace(p.parent_id[i], i);
+    if (fresh || it->second < 0) continue;
+    pairs.push_back({it->second, i});
+    taken[it->second] = taken[i] = 1;
+    it->second = -1;
+  }
+  idx.erase(std::remove_if(idx.begin(), idx.end(), [&](int i) { return taken[i] != 0; }), idx.end());
+  return pairs;
+}
+
 }  // namespace detail
 
 // Merges, from the finest level down, pairs of candidates whose centre of mass lies at least
@@ -158,8 +178,11 @@ void merge_particles(ParticleSet<D>& p, const Box<D>& box, const AprZones<D>& zo
       if (is_candidate[i] && !drop[i] && !p.fixed[i] && p.level[i] == level && zones.target(p.pos[i]) < level)
         idx.push_back(static_cast<int>(i));
     if (idx.size() < 2) continue;
+    std::vector<std::array<int, 2>> pairs;
+    if (cfg.merge_siblings) pairs = detail::take_sibling_pairs(p, idx);
     const std::vector<Vec<D>> y = unwrapped_about_zones(p, box, idx, zones.centres());
-    for (const auto& pr : merge_pairs<D>(y, std::move(idx))) {
+    for (const auto& pr : merge_pairs<D>(y, std::move(idx))) pairs.push_back(pr);
+    for (const auto& pr : pairs) {
       const int a = pr[0], b = pr[1];
       // The unscaled h: the h ramp gives children near the boundary the coarse h, and 1.5 coarse
       // h let a 1D Sod run merge two interleaved pairs into particles 0.15 h apart.

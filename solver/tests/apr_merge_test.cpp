@@ -261,3 +261,49 @@ TEST(AprMerge, PairsAcrossAPeriodicEdge) {
     if (!drop[i] && p.level[i] == 0) at_edge |= std::min(p.pos[i][0], 1.0 - p.pos[i][0]) < 1e-12;
   EXPECT_TRUE(at_edge);
 }
+
+// Siblings merge with each other first (AprConfig::merge_siblings). Two parents' children lie
+// across each other: A's pair at x = 0.50 and B's at x = 0.51, each split along y by 0.02, so the
+// kd-tree (longest axis y) pairs A1 with B1 and A2 with B2. Each pair moves with its own
+// velocity, so merging non-siblings turns kinetic energy into heat and puts the merged particles
+// between the parents; merging siblings gives back the parents, heat-free.
+TEST(AprMerge, SiblingsMergeFirst) {
+  auto run = [](bool siblings) {
+    ParticleSet<2> p(true);
+    Box<2> box;
+    box.periodic = {true, true};
+    const std::array<double, 2> xs{0.50, 0.51}, vs{1.0, -1.0};
+    const std::array<ParticleId, 2> parents{1, 2};
+    for (int k = 0; k < 2; ++k)
+      for (double dy : {-0.01, 0.01}) {
+        p.append(Vec<2>(xs[k], 0.5 + dy), Vec<2>(vs[k], 0.0), 0.01, 0.02, 1.0);
+        p.level.back() = 1;
+        p.parent_id.back() = parents[k];
+        p.id.back() = p.ids.take();
+      }
+    AprConfig<2> cfg;  // no region: every level-1 particle belongs at level 0
+    cfg.max_level = 1;
+    cfg.merge_siblings = siblings;
+    std::vector<char> candidate(p.size(), 1), drop(p.size(), 0);
+    AprLedger ledger;
+    const AprTotals before = apr_totals(p);
+    merge_particles(p, box, AprZones<2>(cfg, box, {}), cfg, candidate, drop, ledger);
+    std::vector<Vec<2>> merged;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (!drop[i]) merged.push_back(p.pos[i]);
+    p.remove_if(drop);
+    return std::make_tuple(ledger.merges, merged, before.kinetic - apr_totals(p).kinetic);
+  };
+  const auto [n_tree, x_tree, heat_tree] = run(false);
+  const auto [n_sib, x_sib, heat_sib] = run(true);
+  EXPECT_EQ(n_tree, 2);
+  EXPECT_EQ(n_sib, 2);
+  EXPECT_GT(heat_tree, 1e-3);  // non-siblings: (0.01/2) * 2^2 / 2 per pair, 0.01 in all
+  EXPECT_NEAR(heat_sib, 0.0, 1e-15);
+  for (const auto& x : x_tree) EXPECT_NEAR(x[0], 0.505, 1e-12);  // between the parents
+  ASSERT_EQ(x_sib.size(), 2u);
+  for (const auto& x : x_sib) {
+    EXPECT_NEAR(x[1], 0.5, 1e-12);  // on the parents
+    EXPECT_TRUE(std::abs(x[0] - 0.50) < 1e-12 || std::abs(x[0] - 0.51) < 1e-12);
+  }
+}
