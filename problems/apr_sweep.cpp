@@ -65,7 +65,8 @@ APRSPH_PROBLEM(apr_sweep) {
   bind_gas_box(p);
   p.runs = runs;
   const std::vector<Tier> st{Tier::smoke, Tier::standard, Tier::full};
-  const std::string asym = "apr_asymmetric_split", noheat = "apr_merge_no_energy_fix", sym = "break_symmetry";
+  const std::string asym = "apr_asymmetric_split", noheat = "apr_merge_no_energy_fix", sym = "break_symmetry",
+                    tree = "apr_merge_tree_only";
   p.checks = {
       {"ledger_energy_d1_m2", "ledger_energy", "d1_l1_m2", CheckKind::conservation_bound, 1e-13, 0.0, st,
        "the merge heats by mu/2 |dv|^2, so splits and merges change kinetic + thermal only by round-off: "
@@ -98,6 +99,15 @@ APRSPH_PROBLEM(apr_sweep) {
        {asym, sym}},
       {"com_d2_m2", "com_drift", "d2_l1_m2", CheckKind::conservation_bound, 1e-10, 0.0, st,
        "2D: measured 4e-15; asymmetric split 1.9e-2, asymmetric force 1.7e-3", {asym, sym}},
+      {"blip_max_d2_m2", "blip_max", "d2_l1_m2", CheckKind::below, 0.040, 0.0, st,
+       "2D Mach 2, peak |drho/rho| within 2h of the boundary: measured 3.11% with siblings merged first "
+       "(18.9% when the kd-tree pairs every candidate: non-siblings whose centre of mass fell a third of a "
+       "spacing from another particle); bound 1.29x",
+       {tree}},
+      {"v_noise_d2_m2", "v_noise", "d2_l1_m2", CheckKind::below, 0.0060, 0.0, st,
+       "2D Mach 2, peak rms speed / c_s: measured 0.44% with siblings merged first (1.96% with the kd-tree "
+       "alone); bound 1.35x",
+       {tree}},
       {"blip_max_d1_m01", "blip_max", "d1_l1_m01", CheckKind::below, 0.042, 0.0, st,
        "peak |drho/rho| within 2h of the moving boundary at Mach 0.1: measured 3.24% (3.10% with "
        "separation-only relaxation at limit 0.1, 8.38% with number-density h, 20.1% with mass-based h alone; "

@@ -157,6 +157,24 @@ Measurement measure(const ParamSet& ps, const Simulation<D>& sim, int) {
   m.metrics["rho_l1_outside"] = error_norms(rho, rho_ref, zone).l1;
   m.metrics["v_l1_outside"] = error_norms(vx, vx_ref, zone).l1;
   m.metrics["p_blip_contact"] = p_blip;
+  // The two figures Phantom's APR tube is quoted by (issue 6): velocity noise in gas that should
+  // be at rest (v_rms ~ 1.2e-2 there), and single particles near the zone boundary (up to ~25% off
+  // the exact density). "At rest" and "smooth" need the exact solution to be flat within 3 h on
+  // both sides (v = 0, resp. rho within 1%), so the fronts' own smearing is not counted.
+  double v2_rest = 0.0, rho_dev_boundary = 0.0;
+  long n_rest = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!mask[i]) continue;
+    const double x = p.pos[i][0], reach = 3.0 * p.h[i];
+    const auto lo = exact.sample(x - reach, sim.time), hi = exact.sample(x + reach, sim.time);
+    if (vx_ref[i] == 0.0 && lo.v == 0.0 && hi.v == 0.0) v2_rest += p.vel[i].squaredNorm(), ++n_rest;
+    const bool smooth = std::abs(lo.rho / rho_ref[i] - 1.0) < 0.01 && std::abs(hi.rho / rho_ref[i] - 1.0) < 0.01;
+    const double r = sim.box.separation(p.pos[i], centre).norm();
+    if (smooth && std::abs(r - radius) <= 2.0 * p.h[i])
+      rho_dev_boundary = std::max(rho_dev_boundary, std::abs(rho[i] / rho_ref[i] - 1.0));
+  }
+  m.metrics["v_rms_rest"] = n_rest > 0 ? std::sqrt(v2_rest / static_cast<double>(n_rest)) : 0.0;
+  m.metrics["rho_dev_max_boundary"] = rho_dev_boundary;
   m.datasets["ReferenceDensity"] = rho_ref;
   m.datasets["ReferenceVelocityX"] = vx_ref;
   m.rechecks.push_back({"rho_l1", "mean_abs_diff", "Density", "ReferenceDensity", 1.0, true});

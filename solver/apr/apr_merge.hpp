@@ -179,7 +179,7 @@ void merge_particles(ParticleSet<D>& p, const Box<D>& box, const AprZones<D>& zo
         idx.push_back(static_cast<int>(i));
     if (idx.size() < 2) continue;
     std::vector<std::array<int, 2>> pairs;
-    if (cfg.merge_siblings) pairs = detail::take_sibling_pairs(p, idx);
+    if (cfg.merge_siblings && !cfg.defects.apr_merge_tree_only) pairs = detail::take_sibling_pairs(p, idx);
     const std::vector<Vec<D>> y = unwrapped_about_zones(p, box, idx, zones.centres());
     for (const auto& pr : merge_pairs<D>(y, std::move(idx))) pairs.push_back(pr);
     for (const auto& pr : pairs) {

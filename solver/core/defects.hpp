@@ -13,6 +13,7 @@ struct InjectedDefects {
   bool apr_asymmetric_split = false;   // one child stays on the parent, the other sits d away
   bool apr_merge_no_energy_fix = false;  // merge drops mu/2 |v1 - v2|^2 (Phantom's plain average)
   bool apr_relax_no_reference = false;   // relaxed pairs translate along the flow's own gradient too
+  bool apr_merge_tree_only = false;      // the merge ignores siblings: the kd-tree pairs every candidate
 
   // Parses a defect name; returns false for an unknown one.
   bool set(const std::string& name) {
@@ -23,6 +24,7 @@ struct InjectedDefects {
     else if (name == "apr_asymmetric_split") apr_asymmetric_split = true;
     else if (name == "apr_merge_no_energy_fix") apr_merge_no_energy_fix = true;
     else if (name == "apr_relax_no_reference") apr_relax_no_reference = true;
+    else if (name == "apr_merge_tree_only") apr_merge_tree_only = true;
     else return false;
     return true;
   }
