@@ -52,6 +52,10 @@ std::vector<RunSpec> runs(Tier t) {
   v.push_back(run("remedy_plain_d1_m01", 1, 128, 1, 0.1, "remedy_plain",
                   {"apr.buffer=0", "apr.split_h_factor=0.2", "apr.split_nn_factor=0.35"}));
   v.push_back(run("d3_l1_m01", 3, 16, 1, 0.1));
+  // The merge without the sibling pass (the kd-tree pairs every candidate), for the remedy table.
+  v.push_back(run("remedy_tree_merge_d2_m2", 2, 32, 1, 2.0, "remedy_tree_merge",
+                  {"individual_timesteps=false", "apr.merge_siblings=false"}));
+  v.push_back(run("remedy_tree_merge_d3_m2", 3, 16, 1, 2.0, "remedy_tree_merge", {"apr.merge_siblings=false"}));
   return v;
 }
 
