@@ -40,18 +40,15 @@ std::vector<RunSpec> runs(Tier t) {
   const std::vector<std::string> global{"individual_timesteps=false"};
   std::vector<RunSpec> v{run("d1_l1_m2", 1, 128, 1, 2.0, "apr", global), run("d1_l1_m01", 1, 128, 1, 0.1, "apr", global),
                          run("d1_l1_m01_its", 1, 128, 1, 0.1, "apr_individual"), run("d1_l3_m2", 1, 64, 3, 2.0, "apr", global),
-                         run("d2_l1_m2", 2, 32, 1, 2.0, "apr", global)};
-  if (t == Tier::smoke) return v;
-  v.push_back(run("d2_l1_m01", 2, 32, 1, 0.1));
-  v.push_back(run("d3_l1_m2", 3, 16, 1, 2.0));
-  if (t == Tier::standard) return v;
+                         run("d2_l1_m2", 2, 32, 1, 2.0, "apr", global), run("d2_l1_m01", 2, 32, 1, 0.1),
+                         run("d3_l1_m2", 3, 16, 1, 2.0), run("d3_l1_m01", 3, 16, 1, 0.1)};
+  if (t != Tier::full) return v;
   for (const double b : {0.0, 0.01, 0.03}) {
     const std::string name = "buffer_" + std::to_string(static_cast<int>(b * 1000));
     v.push_back(run("remedy_" + name + "_d1_m01", 1, 128, 1, 0.1, "remedy_" + name, {"apr.buffer=" + std::to_string(b)}));
   }
   v.push_back(run("remedy_plain_d1_m01", 1, 128, 1, 0.1, "remedy_plain",
                   {"apr.buffer=0", "apr.split_h_factor=0.2", "apr.split_nn_factor=0.35"}));
-  v.push_back(run("d3_l1_m01", 3, 16, 1, 0.1));
   // The merge without the sibling pass (the kd-tree pairs every candidate), for the remedy table.
   v.push_back(run("remedy_tree_merge_d2_m2", 2, 32, 1, 2.0, "remedy_tree_merge",
                   {"individual_timesteps=false", "apr.merge_siblings=false"}));
@@ -106,12 +103,28 @@ APRSPH_PROBLEM(apr_sweep) {
       {"blip_max_d2_m2", "blip_max", "d2_l1_m2", CheckKind::below, 0.040, 0.0, st,
        "2D Mach 2, peak |drho/rho| within 2h of the boundary: measured 3.11% with siblings merged first "
        "(18.9% when the kd-tree pairs every candidate: non-siblings whose centre of mass fell a third of a "
-       "spacing from another particle); bound 1.29x",
-       {tree}},
+       "spacing from another particle); bound 1.29x; an asymmetric split gives 10.8%",
+       {tree, asym}},
       {"v_noise_d2_m2", "v_noise", "d2_l1_m2", CheckKind::below, 0.0060, 0.0, st,
        "2D Mach 2, peak rms speed / c_s: measured 0.44% with siblings merged first (1.96% with the kd-tree "
-       "alone); bound 1.35x",
-       {tree}},
+       "alone); bound 1.35x; an asymmetric split gives 1.61%",
+       {tree, asym}},
+      {"blip_max_d2_m01", "blip_max", "d2_l1_m01", CheckKind::below, 0.026, 0.0, st,
+       "2D Mach 0.1: measured 2.01% with siblings merged first (8.33% with the kd-tree alone); bound 1.29x; "
+       "an asymmetric split gives 9.0%",
+       {tree, asym}},
+      {"blip_max_d3_m2", "blip_max", "d3_l1_m2", CheckKind::below, 0.020, 0.0, st,
+       "3D Mach 2: measured 1.57% with siblings merged first (14.1% with the kd-tree alone); bound 1.27x; "
+       "an asymmetric split gives 13.2%",
+       {tree, asym}},
+      {"v_noise_d3_m2", "v_noise", "d3_l1_m2", CheckKind::below, 0.0020, 0.0, st,
+       "3D Mach 2, peak rms speed / c_s: measured 0.154% with siblings merged first (1.12% with the "
+       "kd-tree alone); bound 1.30x; an asymmetric split gives 1.26%",
+       {tree, asym}},
+      {"blip_max_d3_m01", "blip_max", "d3_l1_m01", CheckKind::below, 0.010, 0.0, st,
+       "3D Mach 0.1: the issue's 1%; measured 0.82% with siblings merged first (7.02% with the kd-tree "
+       "alone); an asymmetric split gives 10.1%",
+       {tree, asym}},
       {"blip_max_d1_m01", "blip_max", "d1_l1_m01", CheckKind::below, 0.042, 0.0, st,
        "peak |drho/rho| within 2h of the moving boundary at Mach 0.1: measured 3.24% (3.10% with "
        "separation-only relaxation at limit 0.1, 8.38% with number-density h, 20.1% with mass-based h alone; "
