@@ -340,9 +340,10 @@ APRSPH_PROBLEM(sod_shock) {
       {"v_l1_outside_apr_1d", "v_l1_outside", "d1_apr_n256", CheckKind::below, 0.0100, 0.0, st,
        "L1(v) outside the zone: measured 8.91e-3 (9.02e-3 with separation-only relaxation, 9.09e-3 with "
        "number-density h, 1.53e-2 with mass-based h alone) against the uniform coarse 9.24e-3; bound: the "
-       "coarse value +8% (noise radiated from the zone); an asymmetric split gives 1.01e-2, a 5% "
-       "kernel-gradient error 0.21",
-       {"apr_asymmetric_split", "kernel_norm", "break_symmetry"}},
+       "coarse value +8% (noise radiated from the zone); a 5% kernel-gradient error gives 0.21. An "
+       "asymmetric split gave 1.01e-2 here and now gives 9.91e-3 (the merge pairs siblings first and "
+       "unwraps about the zone centre), so it is no longer claimed: the zone checks catch it",
+       {"kernel_norm", "break_symmetry"}},
       {"v_l1_zone_apr_1d", "v_l1_zone", "d1_apr_n256", CheckKind::below, 0.0100, 0.0, st,
        "in-zone L1(v) of APR: measured 8.19e-3 (9.12e-3 with separation-only relaxation at gradient limit "
        "0.1, 1.45e-2 with the parent's alpha for children, 2.46e-2 with number-density h) against uniform "
