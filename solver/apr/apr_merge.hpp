@@ -141,9 +141,12 @@ void write_merged(ParticleSet<D>& p, int a, int b, const MergedPair<D>& s) {
 }
 
 // Pairs the candidates `idx` that share a parent (in order of appearance; particles without a
-// parent, as at t = 0, never pair here) and removes them from `idx`.
-template <int D>
-std::vector<std::array<int, 2>> take_sibling_pairs(const ParticleSet<D>& p, std::vector<int>& idx) {
+// parent, as at t = 0, never pair here) and lie within `max_distance(a, b)` of each other, and
+// removes them from `idx`. Siblings that have drifted apart (shear) stay in `idx` for the kd-tree,
+// so they can still merge with closer particles.
+template <int D, class F>
+std::vector<std::array<int, 2>> take_sibling_pairs(const ParticleSet<D>& p, const Box<D>& box, std::vector<int>& idx,
+                                                   F&& max_distance) {
   std::vector<std::array<int, 2>> pairs;
   std::unordered_map<ParticleId, int> first;  // parent id -> the first candidate seen, -1 once paired
   std::vector<char> taken(p.size(), 0);
@@ -151,6 +154,7 @@ std::vector<std::array<int, 2>> take_sibling_pairs(const ParticleSet<D>& p, std:
     if (p.parent_id[i] == 0) continue;
     const auto [it, fresh] = first.emplace(p.parent_id[i], i);
     if (fresh || it->second < 0) continue;
+    if (box.separation(p.pos[it->second], p.pos[i]).norm() > max_distance(it->second, i)) continue;
     pairs.push_back({it->second, i});
     taken[it->second] = taken[i] = 1;
     it->second = -1;
@@ -178,16 +182,17 @@ void merge_particles(ParticleSet<D>& p, const Box<D>& box, const AprZones<D>& zo
       if (is_candidate[i] && !drop[i] && !p.fixed[i] && p.level[i] == level && zones.target(p.pos[i]) < level)
         idx.push_back(static_cast<int>(i));
     if (idx.size() < 2) continue;
+    // The unscaled h: the h ramp gives children near the boundary the coarse h, and 1.5 coarse
+    // h let a 1D Sod run merge two interleaved pairs into particles 0.15 h apart.
+    auto max_distance = [&](int a, int b) { return cfg.merge_radius_h * std::min(unscaled_h(p, a), unscaled_h(p, b)); };
     std::vector<std::array<int, 2>> pairs;
-    if (cfg.merge_siblings && !cfg.defects.apr_merge_tree_only) pairs = detail::take_sibling_pairs(p, idx);
+    if (cfg.merge_siblings && !cfg.defects.apr_merge_tree_only)
+      pairs = detail::take_sibling_pairs(p, box, idx, max_distance);
     const std::vector<Vec<D>> y = unwrapped_about_zones(p, box, idx, zones.centres());
     for (const auto& pr : merge_pairs<D>(y, std::move(idx))) pairs.push_back(pr);
     for (const auto& pr : pairs) {
       const int a = pr[0], b = pr[1];
-      // The unscaled h: the h ramp gives children near the boundary the coarse h, and 1.5 coarse
-      // h let a 1D Sod run merge two interleaved pairs into particles 0.15 h apart.
-      if (box.separation(p.pos[a], p.pos[b]).norm() >
-          cfg.merge_radius_h * std::min(unscaled_h(p, a), unscaled_h(p, b))) {
+      if (box.separation(p.pos[a], p.pos[b]).norm() > max_distance(a, b)) {
         ++ledger.deferred;  // not neighbours: wait for a pairing of adjacent particles
         continue;
       }

@@ -307,3 +307,26 @@ TEST(AprMerge, SiblingsMergeFirst) {
     EXPECT_TRUE(std::abs(x[0] - 0.50) < 1e-12 || std::abs(x[0] - 0.51) < 1e-12);
   }
 }
+
+// Siblings that have drifted apart (here 10 h) are left to the kd-tree, which pairs each with
+// the non-sibling next to it; without that they would wait for each other for ever.
+TEST(AprMerge, DistantSiblingsGoToTheTree) {
+  ParticleSet<1> p(true);
+  Box<1> box;
+  box.periodic = {true};
+  // Parent 1's children at 0.30 and 0.50; parentless neighbours at 0.31 and 0.51.
+  for (const auto& [x, parent] : std::vector<std::pair<double, ParticleId>>{{0.30, 1}, {0.50, 1}, {0.31, 0}, {0.51, 0}}) {
+    p.append(Vec<1>(x), Vec<1>::Zero(), 0.01, 0.02, 1.0);
+    p.level.back() = 1;
+    p.parent_id.back() = parent;
+  }
+  AprConfig<1> cfg;  // no region: every level-1 particle belongs at level 0
+  cfg.max_level = 1;
+  std::vector<char> candidate(p.size(), 1), drop(p.size(), 0);
+  AprLedger ledger;
+  merge_particles(p, box, AprZones<1>(cfg, box, {}), cfg, candidate, drop, ledger);
+  EXPECT_EQ(ledger.merges, 2);
+  EXPECT_EQ(ledger.deferred, 0);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!drop[i]) EXPECT_TRUE(std::abs(p.pos[i][0] - 0.305) < 1e-12 || std::abs(p.pos[i][0] - 0.505) < 1e-12);
+}
