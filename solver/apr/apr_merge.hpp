@@ -54,12 +54,6 @@ std::vector<std::array<int, 2>> merge_pairs(const std::vector<Vec<D>>& pos, std:
   return pairs;
 }
 
-// The same on the particles' stored (wrapped) positions.
-template <int D>
-std::vector<std::array<int, 2>> merge_pairs(const ParticleSet<D>& p, std::vector<int> idx) {
-  return merge_pairs<D>(p.pos, std::move(idx));
-}
-
 // Candidates' positions for the pairing, unwrapped about the nearest zone centre (minimum image):
 // fine particles leaving a zone that straddles a periodic edge lie on both sides of it, and in
 // wrapped coordinates the bisection put neighbours across the edge into different halves, so

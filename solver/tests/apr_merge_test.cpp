@@ -132,7 +132,7 @@ TEST(AprMerge, PairsEveryParticleOnceFromTheKdTree) {
   auto p = scene(6, 9);
   std::vector<int> idx(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) idx[i] = static_cast<int>(i);
-  const auto pairs = merge_pairs(p, idx);
+  const auto pairs = merge_pairs<3>(p.pos, idx);
   std::vector<int> seen(p.size(), 0);
   for (const auto& pr : pairs) ++seen[pr[0]], ++seen[pr[1]];
   for (int s : seen) EXPECT_LE(s, 1);
