@@ -161,19 +161,26 @@ Measurement measure(const ParamSet& ps, const Simulation<D>& sim, int) {
   // be at rest (v_rms ~ 1.2e-2 there), and single particles near the zone boundary (up to ~25% off
   // the exact density). "At rest" and "smooth" need the exact solution to be flat within 3 h on
   // both sides (v = 0, resp. rho within 1%), so the fronts' own smearing is not counted.
-  double v2_rest = 0.0, rho_dev_boundary = 0.0;
-  long n_rest = 0;
+  // v_rms_rest_zone counts only the gas at rest inside the zone: none in the Sod runs at t = 0.2
+  // (the rarefaction head and the shock have left the zone), all of the zone in the tube at rest
+  // (d3_rest_*), where the split's own noise shows.
+  double v2_rest = 0.0, v2_rest_zone = 0.0, rho_dev_boundary = 0.0;
+  long n_rest = 0, n_rest_zone = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (!mask[i]) continue;
     const double x = p.pos[i][0], reach = 3.0 * p.h[i];
     const auto lo = exact.sample(x - reach, sim.time), hi = exact.sample(x + reach, sim.time);
-    if (vx_ref[i] == 0.0 && lo.v == 0.0 && hi.v == 0.0) v2_rest += p.vel[i].squaredNorm(), ++n_rest;
-    const bool smooth = std::abs(lo.rho / rho_ref[i] - 1.0) < 0.01 && std::abs(hi.rho / rho_ref[i] - 1.0) < 0.01;
     const double r = sim.box.separation(p.pos[i], centre).norm();
+    if (vx_ref[i] == 0.0 && lo.v == 0.0 && hi.v == 0.0) {
+      v2_rest += p.vel[i].squaredNorm(), ++n_rest;
+      if (r < radius) v2_rest_zone += p.vel[i].squaredNorm(), ++n_rest_zone;
+    }
+    const bool smooth = std::abs(lo.rho / rho_ref[i] - 1.0) < 0.01 && std::abs(hi.rho / rho_ref[i] - 1.0) < 0.01;
     if (smooth && std::abs(r - radius) <= 2.0 * p.h[i])
       rho_dev_boundary = std::max(rho_dev_boundary, std::abs(rho[i] / rho_ref[i] - 1.0));
   }
   m.metrics["v_rms_rest"] = n_rest > 0 ? std::sqrt(v2_rest / static_cast<double>(n_rest)) : 0.0;
+  m.metrics["v_rms_rest_zone"] = n_rest_zone > 0 ? std::sqrt(v2_rest_zone / static_cast<double>(n_rest_zone)) : 0.0;
   m.metrics["rho_dev_max_boundary"] = rho_dev_boundary;
   m.datasets["ReferenceDensity"] = rho_ref;
   m.datasets["ReferenceVelocityX"] = vx_ref;
@@ -250,6 +257,19 @@ std::vector<RunSpec> apr_comparison(long dim, long nx) {
 //   once (`aprsph --threads 1 run sod_shock --set dim=3 --set nx=256 --set gamma=1.6666666666666667
 //   --set kernel=wendland2 --set h_fact=1.3`): zone L1(rho) 6.82e-3, L1(v) 4.24e-3, outside
 //   6.08e-3 and 5.88e-3, 522 steps, 3.46e8 particle updates (APR 128: 3.02e7).
+// In-zone velocity (APR 128: L1 1.45e-2 against the coarse tube's 6.70e-3, as Phantom's, which
+// doubles): the split children's arrangement relaxes into velocity noise that the viscosity switch
+// does not damp. The tube at rest (d3_rest_*, nx 64) shows it alone: v_rms 1.64e-2 over the tube,
+// 2.39e-2 in the zone with Wendland C2 at h_fact 1.3 (nx 128: 1.53e-2 over the tube, so it does not
+// fall with resolution), 8.5e-3 and 1.24e-2 with the quintic at h_fact 1.0, against 3.5e-4 without
+// APR. Measured without effect on it (nx 32, tube split whole): 50 relaxation iterations without
+// the gradient limit (density scatter after the split 2.3 -> 0.44%, velocity noise 0.032 -> 0.026),
+// separations 0.35-0.5 r_nn, the h ramp off, alpha = alpha_max throughout, damping the children's
+// velocities for 0.1 (the noise comes back within 0.03 once it stops), and choosing each split's
+// direction towards the gaps of its neighbourhood (worse: 0.045). Only every parent split along the
+// lattice's stacking axis z stays quiet (v 0.002; along y the crystal melts to 0.024), but in the
+// Phantom-setup Sod the zone's gas is split as it flows in, and there z is worse (L1(v) in the zone
+// 1.75e-2 against 1.61e-2 at nx 64).
 std::vector<RunSpec> apr_comparison_3d(Tier t) {
   const std::vector<std::string> wide{"apr.centre_x=0.05", "apr.radius=0.25"};
   // The previous defaults (number-density h, no ramp, no child relaxation), for comparison.
@@ -263,6 +283,15 @@ std::vector<RunSpec> apr_comparison_3d(Tier t) {
   v.push_back(phantom_c2("d3_phantom_wendland2_apr_n64", "apr_3d_phantom", 64, 1));
   v.push_back(phantom_c2("d3_phantom_wendland2_apr", "apr_3d_phantom", 128, 1));
   v.push_back(phantom_c2("d3_phantom_wendland2_apr_numberh", "apr_3d_phantom_numberh", 128, 1, numberh));
+  // The same tube with both states equal (all gas at rest) and the same zone: what the split alone
+  // stirs up, measured where the Sod runs cannot (their gas at rest at t = 0.2 lies outside the
+  // zone). Uniform, APR with Wendland C2 at h_fact 1.3, and APR with the quintic at h_fact 1.0.
+  const std::vector<std::string> rest{"rho_r=1", "p_r=1"};
+  v.push_back(phantom_c2("d3_rest_n64", "rest_3d_uniform", 64, 0, rest));
+  v.push_back(phantom_c2("d3_rest_apr_n64", "rest_3d_apr", 64, 1, rest));
+  RunSpec q = phantom_c2("d3_rest_apr_n64_quintic", "rest_3d_apr_quintic", 64, 1, rest);
+  for (const auto& o : phantom_settings("quintic", 1.0)) q.overrides.push_back(o);  // later settings win
+  v.push_back(q);
   return v;
 }
 
@@ -347,10 +376,14 @@ APRSPH_PROBLEM(sod_shock) {
       {"v_l1_zone_apr_1d", "v_l1_zone", "d1_apr_n256", CheckKind::below, 0.0100, 0.0, st,
        "in-zone L1(v) of APR: measured 8.19e-3 (9.12e-3 with separation-only relaxation at gradient limit "
        "0.1, 1.45e-2 with the parent's alpha for children, 2.46e-2 with number-density h) against uniform "
-       "coarse 7.13e-3 and fine 4.08e-3: APR is 15% WORSE than the coarse tube in the zone's velocity (split "
-       "noise in the plateau behind the rarefaction), so the issue's 'must improve inside' holds for rho, not "
-       "for v; regression gate at measured +22%; an asymmetric split gives 2.36e-2, a 5% kernel-gradient "
-       "error 1.69e-2",
+       "coarse 7.13e-3 and fine 4.08e-3: APR is 15% WORSE than the coarse tube in the zone's velocity, so "
+       "the issue's 'must improve inside' holds for rho, not for v. The excess is particle-to-particle "
+       "(odd-even) noise, up to +-0.05 in v, made where the rarefaction carries gas through the h ramp at "
+       "the zone's left edge (from t ~ 0.07) and carried into the zone; splitting at the parent's own "
+       "spacing, children on the parent's velocity gradient, a viscosity floor in the ramp, Wendland C4 "
+       "and other ramp widths do not remove it, a viscosity floor alpha_min 0.3 everywhere does (6.92e-3 "
+       "against the coarse tube's 7.07e-3 at that floor); regression gate at measured +22%; an asymmetric "
+       "split gives 2.36e-2, a 5% kernel-gradient error 1.69e-2",
        {"apr_asymmetric_split", "kernel_norm", "break_symmetry"}},
       {"p_blip_contact_apr_1d", "p_blip_contact", "d1_apr_n256", CheckKind::below, 0.020, 0.0, st,
        "largest |p/p* - 1| within 2h of the contact (inside the zone at t = 0.2): measured 1.55% with the "
