@@ -315,7 +315,18 @@ std::vector<RunSpec> runs(Tier t) {
   add(apr_comparison(1, 256));
   // 3D: a zone wider than the periodic tube is a slab across it (its periodic images overlap).
   add(apr_comparison_3d(t));
-  if (t == Tier::full) add(apr_comparison(1, 512));
+  if (t == Tier::full) {
+    add(apr_comparison(1, 512));
+    // The 1D comparison at 256 with a viscosity floor alpha_min = 0.3 everywhere, which damps the
+    // odd-even noise made where the rarefaction crosses the zone's edge (see v_l1_zone_apr_1d).
+    for (RunSpec r : apr_comparison(1, 256)) {
+      if (r.variant == "apr_individual") continue;
+      r.label += "_amin03";
+      r.variant += "_amin03";
+      r.overrides.push_back("alpha_min=0.3");
+      v.push_back(r);
+    }
+  }
   return v;
 }
 
@@ -381,7 +392,7 @@ APRSPH_PROBLEM(sod_shock) {
        "(odd-even) noise, up to +-0.05 in v, made where the rarefaction carries gas through the h ramp at "
        "the zone's left edge (from t ~ 0.07) and carried into the zone; splitting at the parent's own "
        "spacing, children on the parent's velocity gradient, a viscosity floor in the ramp, Wendland C4 "
-       "and other ramp widths do not remove it, a viscosity floor alpha_min 0.3 everywhere does (6.92e-3 "
+       "and other ramp widths do not remove it, a viscosity floor alpha_min 0.3 everywhere does (6.98e-3 "
        "against the coarse tube's 7.07e-3 at that floor); regression gate at measured +22%; an asymmetric "
        "split gives 2.36e-2, a 5% kernel-gradient error 1.69e-2",
        {"apr_asymmetric_split", "kernel_norm", "break_symmetry"}},
