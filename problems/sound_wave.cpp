@@ -284,6 +284,22 @@ RunSpec apr_run(long dim, long nx, long levels, const std::string& mode, double 
   return r;
 }
 
+// Five periods at amplitude 1e-4 (d1_n64_p5_apr_l1) give reflection 8.5e-2 and transmission 1.03,
+// and neither is reflection: the twin's subtraction of the noise fails there, run and twin
+// decorrelate. The residual left-going fundamental is 3.6e-6, 8.5e-6 and 2.7e-5 of rho at amplitudes
+// 1e-5, 1e-4 and 1e-3, not proportional to the wave. At 1e-3 (this run) the zone's noise is 0.17
+// of the amplitude, and the reflection after five periods, 2.7e-2, is five times the 5.2e-3 of one
+// period: each pass reflects in phase with the last in the periodic box, so the reflections add.
+// The one-period figure depends on the amplitude a little too (9.1e-3, 3.67e-3, 5.2e-3 at 1e-5,
+// 1e-4, 1e-3): the gated 3.67e-3 at 1e-4 is a regression gate, 5.2e-3 the cleaner estimate.
+RunSpec apr_run_amp1e3(long dim, long nx, double periods) {
+  RunSpec r = apr_run(dim, nx, 1, "refine", periods);
+  r.label += "_amp1e-3";
+  r.variant += "_amp1e-3";
+  r.overrides.push_back("amplitude=1e-3");
+  return r;
+}
+
 std::vector<RunSpec> runs(Tier t) {
   switch (t) {
     case Tier::smoke:
@@ -297,7 +313,7 @@ std::vector<RunSpec> runs(Tier t) {
               run(1, 128, 5.0), run(2, 64), run(3, 32), run(3, 64), run(3, 128),
               apr_run(1, 64, 1, "refine"), apr_run(1, 64, 1, "refine", 5.0), apr_run(1, 128, 1, "refine", 5.0),
               apr_run(1, 32, 3, "refine", 5.0), apr_run(1, 128, 1, "derefine", 5.0), apr_run(2, 64, 1, "refine", 5.0),
-              apr_run(3, 32, 1, "refine"), apr_run(3, 32, 1, "derefine")};
+              apr_run(3, 32, 1, "refine"), apr_run(3, 32, 1, "derefine"), apr_run_amp1e3(1, 64, 5.0)};
   }
   return {};
 }
