@@ -164,7 +164,7 @@ APRSPH_PROBLEM(apr_static_box) {
        "relaxation, 1.53% with number-density h, 2.27% with mass-based h alone); bound 1.36x; asymmetric split "
        "3.24%. Not comparable with Phantom's 1.2e-2 in its Sod tube: this is the quintic on a cubic lattice, "
        "rms over the whole box; Phantom's tube at rest with Wendland C2 (sod_shock d3_rest_apr_n64) gives "
-       "v_rms 1.46e-2 over the tube, 2.1e-2 in the zone",
+       "v_rms 1.64e-2 over the tube, 2.39e-2 in the zone",
        {asym}},
       {"energy_d1", "energy_drift", "d1_l1_refine", CheckKind::conservation_bound, 3.5e-5, 0.0, st,
        "splits conserve kinetic + thermal exactly (ledger 0); what is left is leapfrog error of the relaxing "

@@ -262,14 +262,14 @@ std::vector<RunSpec> apr_comparison(long dim, long nx) {
 // does not damp. The tube at rest (d3_rest_*, nx 64) shows it alone: v_rms 1.64e-2 over the tube,
 // 2.39e-2 in the zone with Wendland C2 at h_fact 1.3 (nx 128: 1.53e-2 over the tube, so it does not
 // fall with resolution), 8.5e-3 and 1.24e-2 with the quintic at h_fact 1.0, against 3.5e-4 without
-// APR. Measured without effect on it (nx 32, tube split whole): 50 relaxation iterations without
-// the gradient limit (density scatter after the split 2.3 -> 0.44%, velocity noise 0.032 -> 0.026),
-// separations 0.35-0.5 r_nn, the h ramp off, alpha = alpha_max throughout, damping the children's
-// velocities for 0.1 (the noise comes back within 0.03 once it stops), and choosing each split's
-// direction towards the gaps of its neighbourhood (worse: 0.045). Only every parent split along the
-// lattice's stacking axis z stays quiet (v 0.002; along y the crystal melts to 0.024), but in the
-// Phantom-setup Sod the zone's gas is split as it flows in, and there z is worse (L1(v) in the zone
-// 1.75e-2 against 1.61e-2 at nx 64).
+// APR. Measured without effect on it (nx 32, mostly with the whole tube split): 50 relaxation
+// iterations without the gradient limit (density scatter after the split 2.3 -> 0.44%, velocity
+// noise 0.032 -> 0.026), separations 0.35-0.5 r_nn, the h ramp off, alpha = alpha_max throughout,
+// damping the children's velocities for 0.1 (the noise comes back within 0.03 once it stops), and
+// choosing each split's direction towards the gaps of its neighbourhood (worse: 0.045). Only every
+// parent split along the lattice's stacking axis z stays quiet (v 0.002; along y the crystal melts
+// to 0.024), but in the Phantom-setup Sod the zone's gas is split as it flows in, and there z is
+// worse (L1(v) in the zone 1.75e-2 against 1.61e-2 at nx 64).
 std::vector<RunSpec> apr_comparison_3d(Tier t) {
   const std::vector<std::string> wide{"apr.centre_x=0.05", "apr.radius=0.25"};
   // The previous defaults (number-density h, no ramp, no child relaxation), for comparison.
