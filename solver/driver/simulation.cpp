@@ -52,6 +52,44 @@ void Simulation<D>::prepare_restart() {
 }
 
 template <int D>
+void Simulation<D>::inherit_accreted_force(std::size_t k, int i) {
+  auto& p = particles;
+  if (point_masses.fixed[k]) return;
+  pm_inherited_.resize(point_masses.size(), Vec<D>::Zero());
+  pm_inherited_moment_.resize(point_masses.size(), Vec3::Zero());
+  Vec<D> f = p.mass[i] * p.acc[i];
+  if (p.enabled(Module::gravity)) f -= p.mass[i] * p.acc_ext[i];
+  // Individual timesteps: the step i would have opened is not chosen yet; its last one stands in.
+  if (integrator.individual_timesteps && ts_.size() == p.size())
+    f *= 0.5 * static_cast<double>(ts_.length[i]) * tick_;
+  pm_inherited_[k] += f;
+  Vec3 x = Vec3::Zero(), f3 = Vec3::Zero();
+  x.head<D>() = p.pos[i];
+  f3.head<D>() = f;
+  pm_inherited_moment_[k] += x.cross(f3);  // the torque about the origin the force had at x_i
+}
+
+// The inherited forces' opening half kick of length `half` (global steps; with individual
+// timesteps they are already velocity changes and `half` is ignored).
+template <int D>
+void Simulation<D>::kick_inherited(double half) {
+  if (pm_inherited_.empty()) return;
+  const double scale = integrator.individual_timesteps ? 1.0 : half;
+  auto& pm = point_masses;
+  for (std::size_t k = 0; k < pm_inherited_.size() && k < pm.size(); ++k) {
+    pm.vel[k] += (scale / pm.mass[k]) * pm_inherited_[k];
+    // The force acts at k, not where i was: the difference of torques becomes k's spin, so the
+    // angular momentum is exact too.
+    Vec3 xk = Vec3::Zero(), f3 = Vec3::Zero();
+    xk.head<D>() = pm.pos[k];
+    f3.head<D>() = pm_inherited_[k];
+    pm.spin[k] += scale * (pm_inherited_moment_[k] - xk.cross(f3));
+  }
+  pm_inherited_.clear();
+  pm_inherited_moment_.clear();
+}
+
+template <int D>
 std::size_t Simulation<D>::add_point_mass(const PointMassSpec<D>& s) {
   return point_masses.add(s, particles.ids.take());
 }
@@ -127,30 +165,37 @@ void Simulation<D>::advance_point_masses(double dt) {
 }
 
 // The limiter shortened sleeping particle j's opening half kick by dkick (< 0): the point masses
-// take the opposite correction, and the drift they made with it since the step began (`elapsed`).
-// Their pulls at the step's start are not kept, so they are estimated at j's present position, and
-// with only mobile point masses the estimates are shifted to sum to the kept acc_ext_j, which
-// makes the exchanged momentum exact again (angular momentum then to O(elapsed) only).
+// take the opposite correction, and the drift they made with it since the step began (`elapsed`),
+// the latter after this substep's opening kicks, whose mirror must see the positions the particles
+// starting now were evaluated with. The correction uses the pulls of j's opening kick: j's
+// position then (x_before - elapsed v_j, its velocity being constant while it slept) and the point
+// masses' positions at that sync point (pm_history_), so the correcting impulses are central and
+// angular momentum is kept; with only mobile point masses the pulls are shifted to sum to the kept
+// acc_ext_j (round-off), which keeps the momentum exact.
 template <int D>
 void Simulation<D>::mirror_wake(int j, double dkick, double elapsed, const Vec<D>& x_before) {
   auto& p = particles;
   auto& pm = point_masses;
   const std::size_t K = pm.size();
-  std::vector<Vec<D>> w(K);  // pull of k on j is -M_k w_k
+  const auto it = pm_history_.find(ts_.t_begin[j]);
+  const bool known = it != pm_history_.end();
+  const Vec<D> x_begin = x_before - elapsed * (p.vel[j] - dkick * p.acc[j]);
+  std::vector<Vec<D>> w(K);  // the pull of k on j was -M_k w_k
   Vec<D> residual = -p.acc_ext[j];
   bool all_mobile = true;
   for (std::size_t k = 0; k < K; ++k) {
-    const Vec<D> d = x_before - pm.pos[k];
+    const Vec<D> d = known ? Vec<D>(x_begin - it->second[k]) : Vec<D>(x_before - pm.pos[k]);
     w[k] = softened_pull(gravity.softening, d.norm(), pm.softening[k]).g_over_r * d;
     residual -= pm.mass[k] * w[k];
     all_mobile = all_mobile && !pm.fixed[k];
   }
+  pm_wake_shift_.resize(K, Vec<D>::Zero());
   for (std::size_t k = 0; k < K; ++k) {
     if (pm.fixed[k]) continue;
     if (all_mobile) w[k] += residual / (static_cast<double>(K) * pm.mass[k]);
     const Vec<D> dv = (dkick * p.mass[j]) * w[k];
     pm.vel[k] += dv;
-    pm.pos[k] += elapsed * dv;
+    pm_wake_shift_[k] += elapsed * dv;
   }
 }
 
@@ -243,6 +288,7 @@ double Simulation<D>::global_step(double dt_limit) {
   };
   timed("kick_drift", [&] {
     mirror();
+    kick_inherited(0.5 * dt);
     advance_point_masses(dt);
     if (n == 0) return;  // point masses alone: not even a one-thread OpenMP region (microseconds)
 #pragma omp parallel for schedule(static) if (n > kParallelThreshold)
@@ -330,6 +376,7 @@ double Simulation<D>::block_step(double dt_limit) {
   ts_.rho_last = p.rho;
   ts_.h_last = p.h;
   h_min_block_ = p.size() ? *std::min_element(p.h.begin(), p.h.end()) : 0.0;
+  pm_history_.clear();
   block_t0_ = time;
   while (tick_now_ < bins::kBlockTicks) substep(block);
   time = block_t0_ + block;
@@ -351,7 +398,11 @@ void Simulation<D>::substep(double block) {
   if (changed || (tick_now_ == 0 && moved_since_build_ > 0.0)) rebuild_tree();
   const std::vector<int> starting = synchronised_particles();
   choose_bins(block, changed);
+  if (has_mobile_point_masses()) pm_history_[tick_now_] = point_masses.pos;  // for mirror_wake
   half_kick(starting);
+  kick_inherited(0.0);
+  for (std::size_t k = 0; k < pm_wake_shift_.size(); ++k) point_masses.pos[k] += pm_wake_shift_[k];
+  pm_wake_shift_.clear();
   const Tick next = next_sync_tick();
   advance_point_masses(static_cast<double>(next - tick_now_) * tick_);  // subcycled over [now, next]
   const std::vector<int> active = drift_to_next_sync(next);
@@ -378,12 +429,9 @@ bool Simulation<D>::apply_modules() {
   const std::vector<Vec<D>> pm_pos_before = point_masses.pos;
   for (auto& m : modules_) timed(m->name(), [&] { m->before_step(*this); });
   const bool pm_changed = point_masses.mass != pm_mass_before || point_masses.pos != pm_pos_before;
-  if (pm_changed) {
-    // A point mass accreted: the particles about to open a step kick with its new pull (and
-    // mirror exactly that), and the point masses' own accelerations follow.
-    ts_.resize(particles.size());
-    dt_pm_ = point_mass_accelerations(point_masses, gravity);
-  }
+  // A point mass accreted: the particles about to open a step kick with its new pull (and mirror
+  // exactly that), and the point masses' own accelerations follow.
+  if (pm_changed) dt_pm_ = point_mass_accelerations(point_masses, gravity);
   if (particles.id == ids_before) {
     if (pm_changed) refresh_point_mass_gravity(particles, point_masses, gravity, synchronised_particles());
     return false;
@@ -451,7 +499,8 @@ void Simulation<D>::choose_bins(double block, bool fresh_particles) {
                : tick_now_ == 0 ? wanted
                                 : bins::next_bin(ts_.bin[i], wanted, tick_now_);
     }
-    if (integrator.limiter) {
+    // (No particle starts a step here when those that would were just accreted.)
+    if (integrator.limiter && !starting.empty()) {
       std::vector<int> wake;
       const double support = kernels::support_radius(hydro.kernel);
       limit_bins_to_fixpoint(p, tree_, support, starting, is_starting, integrator.max_bin_difference(), bin, wake);

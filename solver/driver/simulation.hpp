@@ -97,6 +97,11 @@ class Simulation {
   std::size_t add_point_mass(const PointMassSpec<D>& s);
   // The timestep criterion of the point masses' own orbits at the last evaluation.
   double point_mass_timestep() const { return dt_pm_; }
+  // Accretion of gas particle i by point mass k, called before i is removed: the non-gravitational
+  // force on i (m_i (acc_i - acc_ext_i), the reaction of its pairs, which its neighbours' coming
+  // opening kicks still contain) goes to k for the opening half kick i would have taken, so the
+  // exchange stays exact with global steps (Phantom likewise hands the sink the accreted force).
+  void inherit_accreted_force(std::size_t k, int i);
 
   // One step of at most dt_limit; returns its length. Global timesteps: one kick-drift-kick step.
   // Individual timesteps: one block, i.e. every substep until all particles are synchronised
@@ -137,6 +142,12 @@ class Simulation {
   std::vector<double> divv_old_;
   std::vector<double> nu_;  // physical viscosity: each particle's nu at the current force evaluation
   double dt_pm_ = INFINITY;  // point masses' own criterion (point_mass_accelerations)
+  // Forces inherited from accreted particles, applied to the point masses with the next opening
+  // half kick: forces with global steps, impulses (times the half step) otherwise.
+  std::vector<Vec<D>> pm_inherited_;
+  std::vector<Vec3> pm_inherited_moment_;
+  std::vector<Vec<D>> pm_wake_shift_;  // the point masses' share of wake-up drift corrections
+  std::map<Tick, std::vector<Vec<D>>> pm_history_;  // point-mass positions at this block's sync points
   TimestepState ts_;       // per-particle bins (kept in particle order through every reorder)
   Tick tick_now_ = 0;      // position within the current block
   double tick_ = 0.0;      // seconds per tick in the current block
@@ -155,6 +166,7 @@ class Simulation {
   double gravity_stage(const std::vector<int>& active);
   bool has_mobile_point_masses() const { return !point_masses.empty() && point_masses.any_mobile(); }
   void advance_point_masses(double dt);
+  void kick_inherited(double half);
   void mirror_wake(int j, double dkick, double elapsed, const Vec<D>& x_before);
   double global_step(double dt_limit);
   double block_step(double dt_limit);

@@ -83,6 +83,7 @@ void Accretion<D>::before_step(Simulation<D>& sim) {
     const int k = target[a];
     if (k < 0) continue;
     const int i = candidates[a];
+    sim.inherit_accreted_force(static_cast<std::size_t>(k), i);
     const double m = p.mass[i], M = pm.mass[k], M1 = M + m;
     const Vec3 l_before = M * as3<D>(pm.pos[k]).cross(as3<D>(pm.vel[k])) + m * as3<D>(p.pos[i]).cross(as3<D>(p.vel[i]));
     if (!pm.fixed[k]) {
