@@ -133,7 +133,7 @@ double Simulation<D>::gravity_stage(const std::vector<int>& active) {
   timed("gravity", [&] {
     particles.enable(Module::gravity);
     ts_.resize(particles.size());
-    dt = add_point_mass_gravity(particles, point_masses, gravity, active, &ts_.dt_wanted);
+    dt = add_point_mass_gravity(particles, point_masses, gravity, active, &ts_.dt_wanted, hydro.c_force);
     dt_pm_ = point_mass_accelerations(point_masses, gravity);
   });
   return dt;

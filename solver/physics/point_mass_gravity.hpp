@@ -71,10 +71,14 @@ void validate_point_masses(const PointMassSet<D>& pm, const Box<D>& box) {
 
 // Adds the pull of every point mass to acc (and to acc_ext, the part kept so a kick can be
 // mirrored exactly) of the `active` gas particles, and lowers (*dt_out)[i] to the orbital
-// criterion. Returns the smallest criterion over them.
+// criterion and to the force criterion c_force sqrt(h / |a|) of the total acceleration (Price et
+// al. 2018 eq. 73 counts every force; the hydro pass saw only its own). In a disc the latter is
+// c_force (h/R)^(1/2) / Omega, the finer of the two once h/R < (c_orbit / c_force)^2: with the
+// orbital criterion alone a cold 2D disc (h/R 0.04) rang at +-15% in Sigma from the leapfrog's
+// eccentricity at Omega dt = 0.25. Returns the smallest criterion over them.
 template <int D>
 double add_point_mass_gravity(ParticleSet<D>& p, const PointMassSet<D>& pm, const GravityConfig& g,
-                              const std::vector<int>& active, std::vector<double>* dt_out) {
+                              const std::vector<int>& active, std::vector<double>* dt_out, double c_force = 0.25) {
   const int n = static_cast<int>(active.size());
   const std::size_t K = pm.size();
   double dt_min = INFINITY;
@@ -92,7 +96,9 @@ double add_point_mass_gravity(ParticleSet<D>& p, const PointMassSet<D>& pm, cons
     }
     p.acc[i] += ext;
     p.acc_ext[i] = ext;
-    const double dt = g_over_r_max > 0.0 ? g.c_orbit / std::sqrt(g_over_r_max) : INFINITY;
+    double dt = g_over_r_max > 0.0 ? g.c_orbit / std::sqrt(g_over_r_max) : INFINITY;
+    const double a = p.acc[i].norm();
+    if (a > 0.0) dt = std::min(dt, c_force * std::sqrt(p.h[i] / a));
     if (dt_out) (*dt_out)[i] = std::min((*dt_out)[i], dt);
     dt_min = std::min(dt_min, dt);
   }

@@ -140,6 +140,7 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
   sim.defects = opt.defects;
   sim.dt_max = params.real("dt_max");
   sim.integrator = integrator_config_from(params);
+  sim.gravity = gravity_config_from(params);
   const bool restart = !opt.restart_from.empty();
   if (restart) {
     const SnapshotMeta stored = read_snapshot(opt.restart_from, sim);
