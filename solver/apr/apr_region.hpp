@@ -42,9 +42,12 @@ struct AprRegion {
   Vec<D> update_centre(const ParticleSet<D>& p, const Box<D>& box, double t, const PointMassSet<D>* pm = nullptr);
 
   // Number of zones containing x whose radii are offset by dr (dr > 0 grows every zone; used for
-  // the merge hysteresis). Also returns the outward unit normal n = (x - c)/|x - c|.
-  int depth(const Vec<D>& x, const Vec<D>& c, const Box<D>& box, double dr, Vec<D>* normal = nullptr) const {
-    const Vec<D> s = box.separation(x, c);
+  // the merge hysteresis). Also returns the outward unit normal n = (x - c)/|x - c|. Test-only:
+  // `raw_distance` (InjectedDefects::apr_zone_raw_distance) measures x - c without the minimum
+  // image, right only while the zone keeps clear of the periodic edges.
+  int depth(const Vec<D>& x, const Vec<D>& c, const Box<D>& box, double dr, Vec<D>* normal = nullptr,
+            bool raw_distance = false) const {
+    const Vec<D> s = raw_distance ? Vec<D>(x - c) : box.separation(x, c);
     const double r = s.norm();
     if (normal) {
       if (r > 0.0) *normal = s / r;

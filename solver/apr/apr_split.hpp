@@ -57,10 +57,11 @@ double nearest_neighbour_distance(const NeighbourTree<D>& tree, const Vec<D>& x,
 // energy are unchanged) and h_child = h 2^(-1/D) (same density, h = h_fact (m/rho)^(1/D)); with
 // `child_alpha` >= 0 their viscosity alpha starts at least there (AprConfig::child_alpha).
 // Returns the index of the second child; `d` is the separation between the children, along the
-// unit vector `t`.
+// unit vector `t`. `defects`: test-only slips of the split (asymmetric placement, unequal masses,
+// one ID for both children).
 template <int D>
 std::size_t split_once(ParticleSet<D>& p, const Box<D>& box, std::size_t i, const Vec<D>& t, double d,
-                       bool asymmetric_defect = false, double child_alpha = -1.0) {
+                       const InjectedDefects& defects = {}, double child_alpha = -1.0) {
   const ParticleId parent = p.id[i];
   const Vec<D> x = p.pos[i];
   const std::size_t b = p.append_copy(i);
@@ -74,9 +75,14 @@ std::size_t split_once(ParticleSet<D>& p, const Box<D>& box, std::size_t i, cons
     p.parent_id[c] = parent;
     p.id[c] = p.ids.take();
   }
+  if (defects.apr_child_mass) {
+    p.mass[i] = m_child * (1.0 + 0x1.0p-20);
+    p.mass[b] = 2.0 * m_child - p.mass[i];
+  }
+  if (defects.apr_duplicate_id) p.id[b] = p.id[i];
   p.pos[i] = x + 0.5 * d * t;
   p.pos[b] = x - 0.5 * d * t;
-  if (asymmetric_defect) {  // test-only: the centre of mass moves by d/2
+  if (defects.apr_asymmetric_split) {  // test-only: the centre of mass moves by d/2
     p.pos[i] = x + d * t;
     p.pos[b] = x;
   }
@@ -115,7 +121,7 @@ long split_to_target(ParticleSet<D>& p, const Box<D>& box, const AprZones<D>& zo
   const int axis = k % D;
   const double d = std::min(cfg.split_h_factor * p.h[i], cfg.split_nn_factor * r_dir[axis]);
   const Vec<D> t = nth_split_direction<D>(n, p.id[i], k, previous);
-  const std::size_t b = split_once(p, box, i, t, d, cfg.defects.apr_asymmetric_split, cfg.child_alpha);
+  const std::size_t b = split_once(p, box, i, t, d, cfg.defects, cfg.child_alpha);
   r_dir[axis] = std::min(r_dir[axis], d);
   const long below = split_to_target<D>(p, box, zones, cfg, i, r_dir, k + 1, t, leaves) +
                      split_to_target<D>(p, box, zones, cfg, b, r_dir, k + 1, t, leaves);

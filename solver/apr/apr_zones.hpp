@@ -21,11 +21,11 @@ class AprZones {
     const double dr = cfg_.mode == AprMode::refine ? margin : -margin;
     int best = 0, owner = -1;
     for (std::size_t r = 0; r < centres_.size(); ++r) {
-      const int d = cfg_.regions[r].depth(x, centres_[r], box_, dr);
+      const int d = cfg_.regions[r].depth(x, centres_[r], box_, dr, nullptr, cfg_.defects.apr_zone_raw_distance);
       if (owner < 0 || d > best) best = d, owner = static_cast<int>(r);
     }
     if (normal) {
-      if (owner >= 0) cfg_.regions[owner].depth(x, centres_[owner], box_, dr, normal);
+      if (owner >= 0) cfg_.regions[owner].depth(x, centres_[owner], box_, dr, normal, cfg_.defects.apr_zone_raw_distance);
       else *normal = Vec<D>::UnitX();
     }
     // Several regions: the deepest zone wins (finest level refining, coarsest derefining).

@@ -12,6 +12,10 @@ struct Box {
   Vec<D> lo = Vec<D>::Zero();
   Vec<D> hi = Vec<D>::Ones();
   std::array<bool, D> periodic{};
+  // Test-only (InjectedDefects::wrap_x_length, set by the harness): wrap() shifts by the x length on
+  // every axis, a copy-and-paste slip that only a non-cubic box with motion across its y or z
+  // edges shows.
+  bool defect_wrap_x_length = false;
 
   double length(int k) const { return hi[k] - lo[k]; }
 
@@ -32,7 +36,7 @@ struct Box {
   void wrap(Vec<D>& x) const {
     for (int k = 0; k < D; ++k) {
       if (!periodic[k]) continue;
-      const double L = length(k);
+      const double L = length(defect_wrap_x_length ? 0 : k);
       if (x[k] < lo[k]) x[k] += L * std::ceil((lo[k] - x[k]) / L);
       if (x[k] >= hi[k]) x[k] -= L * std::floor((x[k] - lo[k]) / L);
       if (x[k] >= hi[k] || x[k] < lo[k]) x[k] = lo[k];  // guard against round-off at the edge

@@ -1,7 +1,9 @@
 // Test-only solver defects, injected to prove that verification checks can fail. Never set in
 // production runs; `aprsph verify --inject-defect NAME` and `--prove-checks` use them.
 #pragma once
+#include <cmath>
 #include <string>
+#include <vector>
 
 namespace aprsph {
 
@@ -14,6 +16,17 @@ struct InjectedDefects {
   bool apr_merge_no_energy_fix = false;  // merge drops mu/2 |v1 - v2|^2 (Phantom's plain average)
   bool apr_relax_no_reference = false;   // relaxed pairs translate along the flow's own gradient too
   bool apr_merge_tree_only = false;      // the merge ignores siblings: the kd-tree pairs every candidate
+  bool wrap_x_length = false;      // Box::wrap shifts by the x length on every axis
+  bool limiter_slack = false;      // the timestep limiter lets neighbours differ by one bin more than it states
+  bool neighbour_opening = false;  // symmetric tree queries open nodes by the query's own h, not max(h_i, h_j)
+  double viscosity_factor = 1.0;   // viscosity_half: the linear viscosity alpha c enters at half strength
+  bool signal_speed_gamma = false; // the viscosity's signal speed uses c sqrt(gamma - 1) instead of c
+  double conductivity_factor = 1.0;  // conductivity_double: alpha_u enters twice
+  bool switch_source_sign = false; // the switch's source A = max(+d(div v)/dt, 0): it fires in expansions, not ahead of shocks
+  bool density_no_self = false;    // the density sum leaves out the particle's own W(0)
+  bool apr_child_mass = false;     // the children of a split take m (1/2 +- 2^-20): total kept, m0/2^level lost
+  bool apr_duplicate_id = false;   // both children of a split get the same new ID
+  bool apr_zone_raw_distance = false;  // zone membership from x - c without the minimum image
 
   // Parses a defect name; returns false for an unknown one.
   bool set(const std::string& name) {
@@ -25,8 +38,32 @@ struct InjectedDefects {
     else if (name == "apr_merge_no_energy_fix") apr_merge_no_energy_fix = true;
     else if (name == "apr_relax_no_reference") apr_relax_no_reference = true;
     else if (name == "apr_merge_tree_only") apr_merge_tree_only = true;
+    else if (name == "wrap_x_length") wrap_x_length = true;
+    else if (name == "limiter_slack") limiter_slack = true;
+    else if (name == "neighbour_opening") neighbour_opening = true;
+    else if (name == "viscosity_half") viscosity_factor = 0.5;
+    else if (name == "signal_speed_gamma") signal_speed_gamma = true;
+    else if (name == "conductivity_double") conductivity_factor = 2.0;
+    else if (name == "switch_source_sign") switch_source_sign = true;
+    else if (name == "density_no_self") density_no_self = true;
+    else if (name == "apr_child_mass") apr_child_mass = true;
+    else if (name == "apr_duplicate_id") apr_duplicate_id = true;
+    else if (name == "apr_zone_raw_distance") apr_zone_raw_distance = true;
     else return false;
     return true;
+  }
+
+  static std::vector<std::string> names() {
+    return {"drop_grad_h",          "kernel_norm",       "break_symmetry",      "no_viscosity_switch",
+            "apr_asymmetric_split", "apr_merge_no_energy_fix", "apr_relax_no_reference", "apr_merge_tree_only",
+            "wrap_x_length",            "limiter_slack",     "neighbour_opening",   "viscosity_half",
+            "signal_speed_gamma",   "conductivity_double", "switch_source_sign", "density_no_self",
+            "apr_child_mass",       "apr_duplicate_id",  "apr_zone_raw_distance"};
+  }
+
+  // Factor on alpha c_s in the viscosity's signal speed (viscosity_half, signal_speed_gamma).
+  double viscosity_signal_factor(double gamma) const {
+    return viscosity_factor * (signal_speed_gamma ? std::sqrt(gamma - 1.0) : 1.0);
   }
 };
 

@@ -32,6 +32,7 @@ template <int D>
 void Simulation<D>::rebuild_tree() {
   if (particles.size() == 0 && tree_.size() == 0) return;
   timed("tree", [&] {
+    tree_.defect_open_own_h = defects.neighbour_opening;
     tree_.build(particles.pos, particles.h, box);
     particles.reorder(tree_.permutation());
     if (ts_.size() == particles.size()) ts_.reorder(tree_.permutation());
@@ -44,6 +45,7 @@ template <int D>
 void Simulation<D>::prepare_restart() {
   if (particles.size() == 0 && point_masses.empty()) throw InputError("the restart snapshot has no particles");
   validate_point_masses(point_masses, box);
+  tree_.defect_open_own_h = defects.neighbour_opening;
   tree_.build(particles.pos, particles.h, box);
   moved_since_build_ = 0.0;
   // The point masses' accelerations are a function of their positions: recomputing them gives the
@@ -221,7 +223,7 @@ void Simulation<D>::derivatives(double dt_switch) {
   divv_old_ = particles.divv;
   local_sound_speeds();
   DensityStats ds;
-  timed("density", [&] { ds = compute_density(particles, tree_, box, hydro, vel_pred_, active); });
+  timed("density", [&] { ds = compute_density(particles, tree_, box, hydro, vel_pred_, active, defects); });
   timers.counts["density_iterations"] += ds.iterations;
   timers.counts["density_neighbours"] += ds.neighbours;
   timers.counts["density_searches"] += ds.re_searches;
@@ -503,7 +505,9 @@ void Simulation<D>::choose_bins(double block, bool fresh_particles) {
     if (integrator.limiter && !starting.empty()) {
       std::vector<int> wake;
       const double support = kernels::support_radius(hydro.kernel);
-      limit_bins_to_fixpoint(p, tree_, support, starting, is_starting, integrator.max_bin_difference(), bin, wake);
+      const int slack = defects.limiter_slack ? 1 : 0;
+      limit_bins_to_fixpoint(p, tree_, support, starting, is_starting, integrator.max_bin_difference() + slack, bin,
+                             wake);
       const bool evolve_u = hydro.eos.evolves_u();
       long woken = 0;
       const bool mobile = has_mobile_point_masses();
@@ -528,6 +532,9 @@ void Simulation<D>::choose_bins(double block, bool fresh_particles) {
     }
     long& deepest_seen = timers.counts["max_bin"];
     deepest_seen = std::max<long>(deepest_seen, max_bin);
+    if (audit_limiter > 0 && integrator.limiter)
+      audit_limiter_bins(p, tree_, kernels::support_radius(hydro.kernel), starting, is_starting, ts_.bin,
+                         integrator.max_bin_difference(), audit_limiter, step_count, limiter_audit);
   });
 }
 
@@ -633,7 +640,7 @@ void Simulation<D>::active_derivatives(const std::vector<int>& active) {
   for (int i : active) divv_old_[i] = p.divv[i];
   local_sound_speeds();
   DensityStats ds;
-  timed("density", [&] { ds = compute_density(p, tree_, box, hydro, vel_pred_, active); });
+  timed("density", [&] { ds = compute_density(p, tree_, box, hydro, vel_pred_, active, defects); });
   timers.counts["density_iterations"] += ds.iterations;
   timers.counts["density_neighbours"] += ds.neighbours;
   timers.counts["density_searches"] += ds.re_searches;

@@ -16,6 +16,7 @@
 #include "solver/hydro/forces.hpp"
 #include "solver/hydro/hydro_config.hpp"
 #include "solver/integrate/timestep_bins.hpp"
+#include "solver/integrate/timestep_limiter.hpp"
 #include "solver/neighbours/neighbour_tree.hpp"
 #include "solver/particles/particle_set.hpp"
 #include "solver/particles/point_mass_set.hpp"
@@ -73,6 +74,10 @@ class Simulation {
   // Global steps only: take exactly the step's dt_limit, whatever the criteria say. For a twin run
   // kept in lockstep with another whose steps already respect both runs' criteria.
   bool follow_dt_limit = false;
+  // Individual timesteps: audit what the limiter promises after each of its passes, on at most
+  // this many starting particles per substep (0: off), into limiter_audit (run-time invariants).
+  std::size_t audit_limiter = 0;
+  LimiterAudit limiter_audit;
 
   // With individual timesteps, one record per substep (when record_substeps is set): how many
   // particles were active and the substep's wall time (for the substep-cost benchmark).

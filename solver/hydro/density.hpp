@@ -4,10 +4,12 @@
 // h_i = h_fact n_i^(-1/d) from the number density n_i = sum_j W(r_ij, h_i) (Hopkins 2013,
 // MNRAS 428, 2840, sec. 2), with rho_i still the mass-weighted sum; see HydroConfig.
 #pragma once
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
 
+#include "solver/core/defects.hpp"
 #include "solver/core/error.hpp"
 #include "solver/hydro/hydro_config.hpp"
 #include "solver/neighbours/neighbour_tree.hpp"
@@ -41,6 +43,7 @@ namespace detail {
 struct Candidates {
   std::vector<double> r, m, mvr, vr;
   bool with_vr = false;
+  bool drop_self = false;  // test-only (InjectedDefects::density_no_self): leave out the particle itself
   template <int D>
   void fill(const ParticleSet<D>& p, const std::vector<Vec<D>>& vel, int i, const std::vector<Neighbour<D>>& nb) {
     r.clear();
@@ -48,6 +51,7 @@ struct Candidates {
     mvr.clear();
     vr.clear();
     for (const auto& n : nb) {
+      if (drop_self && n.j == i) continue;
       const double rr = std::sqrt(n.r2);
       const double vdx = (vel[i] - vel[n.j]).dot(n.dx);
       r.push_back(rr);
@@ -66,6 +70,7 @@ struct Candidates {
     const Vec<D> xi = p.pos[i];
     const Vec<D> vi = vel[i];
     c.select(xi, search * search, sel);
+    if (drop_self) sel.erase(std::remove_if(sel.begin(), sel.end(), [&](int k) { return c.j[k] == i; }), sel.end());
     const int ns = static_cast<int>(sel.size());
     r.resize(ns);
     m.resize(ns);
@@ -135,7 +140,7 @@ inline Sums density_sums(const Candidates& c, double h) {
 template <int D>
 DensityStats compute_density(ParticleSet<D>& p, const NeighbourTree<D>& tree, const Box<D>& box,
                              const HydroConfig& cfg, const std::vector<Vec<D>>& vel,
-                             const std::vector<int>& active) {
+                             const std::vector<int>& active, const InjectedDefects& defects = {}) {
   return kernels::dispatch<D>(cfg.kernel, [&](auto kernel) {
     using K = decltype(kernel);
     DensityStats total;
@@ -155,6 +160,7 @@ DensityStats compute_density(ParticleSet<D>& p, const NeighbourTree<D>& tree, co
       std::vector<Neighbour<D>> nb;
       detail::Candidates cand;
       cand.with_vr = number;
+      cand.drop_self = defects.density_no_self;
       CellCache<D> cache;
       DensityStats local;
       // One particle's h-rho iteration; candidates from the cell cache while the search radius

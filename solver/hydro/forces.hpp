@@ -39,6 +39,8 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
     const double beta = cfg.beta;
     const double norm_factor = defects.kernel_norm_factor;
     const bool conduct = evolve_u && cfg.alpha_u > 0.0;
+    const double alpha_u = cfg.alpha_u * defects.conductivity_factor;
+    const double visc_signal = defects.viscosity_signal_factor(cfg.eos.gamma);
     // Per-particle quantities used by every pair, computed once: P/(Omega rho^2), 1/(Omega rho), c, P.
     // With number-density smoothing lengths Omega is 1 here and the grad-h term enters per pair
     // as (1 + psi_a/m_b) (Hopkins 2013, MNRAS 428, 2840, sec. 2; see density.hpp).
@@ -52,7 +54,7 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
     const bool viscous = cfg.shear_viscosity != HydroConfig::ShearViscosity::none;
     if (viscous && (!nu || nu->size() != n || p.dvdx.size() != n))
       throw InputError("the physical viscosity needs every particle's nu and velocity gradient");
-    std::vector<double> pro(n), orho(n), cs(n), pres(n), hinv(n), gnorm(n);
+    std::vector<double> pro(n), orho(n), cs(n), pres(n), hinv(n), gnorm(n), avc(n);
     // Physical viscosity: T_j = sigma_j / (Omega_j rho_j^2), sigma = rho nu (grad v + grad v^T -
     // (2/d) div v I) (traceless shear stress), so the pair term is m_j (T_i dW_i + T_j dW_j) rhat.
     std::vector<MatD> tvisc(viscous ? n : 0);
@@ -61,6 +63,7 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
       const double omega = (defects.drop_grad_h || number) ? 1.0 : p.omega[j];
       pres[j] = particle_pressure(cfg.eos, p, j, u[j]);
       cs[j] = particle_sound_speed(cfg.eos, p, j, u[j]);
+      avc[j] = p.alpha[j] * cs[j] * visc_signal;  // alpha c: the linear part of the signal speed
       pro[j] = pres[j] / (omega * p.rho[j] * p.rho[j]);
       orho[j] = 1.0 / (omega * p.rho[j]);
       hinv[j] = 1.0 / p.h[j];
@@ -94,7 +97,7 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
         }
         const double h_i = p.h[i];
         const double P_i = pres[i], c_i = cs[i], pro_i = pro[i], orho_i = orho[i];
-        const double alpha_i = p.alpha[i];
+        const double alpha_i = p.alpha[i], avc_i = avc[i];
         const double hi_inv = 1.0 / h_i;
         const double gnorm_i = K::norm() * K::ipow(hi_inv) * hi_inv * norm_factor;
         Vec<D> acc = Vec<D>::Zero();
@@ -132,8 +135,8 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
             du += qi * vdotr * dwi;
           } else if (vdotr < 0.0) {
             // q_a / (rho_a^2 Omega_a) with q_a = -1/2 rho_a v_sig,a v_ab.rhat (Price et al. 2018 eq. 40)
-            const double qi = -0.5 * (alpha_i * c_i - beta * vdotr) * vdotr * orho_i;
-            const double qj = -0.5 * (p.alpha[j] * c_j - beta * vdotr) * vdotr * orho[j];
+            const double qi = -0.5 * (avc_i - beta * vdotr) * vdotr * orho_i;
+            const double qj = -0.5 * (avc[j] - beta * vdotr) * vdotr * orho[j];
             g += qi * dwi + qj * dwj;
             du += qi * vdotr * dwi;
           }
@@ -141,7 +144,7 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
           if (conduct) {
             const double rho_ij = 0.5 * (rho_i + p.rho[j]);
             const double vsig_u = std::sqrt(std::abs(P_i - pres[j]) / rho_ij);
-            du += cfg.alpha_u * vsig_u * (u_i - u[j]) * 0.5 * (dwi * orho_i + dwj * orho[j]);
+            du += alpha_u * vsig_u * (u_i - u[j]) * 0.5 * (dwi * orho_i + dwj * orho[j]);
           }
           acc -= (m_j * g * rinv) * dx;
           dudt += m_j * du;
@@ -226,7 +229,7 @@ void update_viscosity_switch(ParticleSet<D>& p, const HydroConfig& cfg, const st
     const double c = particle_sound_speed(cfg.eos, p, i, u[i]);
     const double h = p.h[i];
     const double ddivv = dt > 0.0 ? (p.divv[i] - divv_old[i]) / dt : 0.0;
-    const double A = std::max(-ddivv, 0.0);
+    const double A = std::max(defects.switch_source_sign ? ddivv : -ddivv, 0.0);
     const double alpha_loc = c > 0.0 ? cfg.alpha_max * h * h * A / (h * h * A + c * c) : cfg.alpha_max;
     double alpha = p.alpha[i];
     if (alpha_loc >= alpha) {

@@ -113,6 +113,49 @@ int limit_bins_to_fixpoint(const ParticleSet<D>& p, const NeighbourTree<D>& tree
   return passes;
 }
 
+// What the limiter promises, audited right after it ran (Simulation::audit_limiter): for each
+// particle starting a step, every neighbour that starts too lies within max_diff bins of it, and
+// every sleeping neighbour at most max_diff bins shallower (it was woken if it had to be). A
+// sleeper may be deeper: only one woken in this very pass by another particle can be, and this one
+// follows it at its next start (Saitoh & Makino 2009 propagate a deep bin one hop per step).
+// Pairs are the force's (r < support max(h_i, h_j)); fixed particles are exempt.
+struct LimiterAudit {
+  long checked = 0;     // starting particles whose neighbourhood was audited
+  long violations = 0;  // pairs outside the stated bin difference
+  long first_step = -1;
+  std::uint64_t first_id = 0, first_neighbour = 0;
+  int first_gap = 0;    // bin_i - bin_j of the first violating pair
+};
+
+// Audits at most `sample` of the starting particles (evenly strided, so the same ones for any
+// thread count) against `bin`, the bins after the limiter and its wake-ups.
+template <int D>
+void audit_limiter_bins(const ParticleSet<D>& p, const NeighbourTree<D>& tree, double support,
+                   const std::vector<int>& starting, const std::vector<char>& is_starting,
+                   const std::vector<std::int8_t>& bin, int max_diff, std::size_t sample, long step,
+                   LimiterAudit& audit) {
+  if (starting.empty() || sample == 0) return;
+  const std::size_t stride = std::max<std::size_t>(1, (starting.size() + sample - 1) / sample);
+  std::vector<Neighbour<D>> nb;
+  for (std::size_t a = 0; a < starting.size(); a += stride) {
+    const int i = starting[a];
+    if (p.fixed[i]) continue;
+    ++audit.checked;
+    tree.symmetric(p.pos[i], p.h[i], support, nb);
+    for (const auto& n : nb) {
+      if (p.fixed[n.j]) continue;
+      const int gap = bin[i] - bin[n.j];
+      if (gap <= max_diff && (!is_starting[n.j] || gap >= -max_diff)) continue;
+      if (audit.violations++ == 0) {
+        audit.first_step = step;
+        audit.first_id = p.id[i];
+        audit.first_neighbour = p.id[n.j];
+        audit.first_gap = gap;
+      }
+    }
+  }
+}
+
 // Moves sleeping particle j, mid-step at tick `now`, to the shorter bin `new_bin`: its step now
 // ends at the first sync point of that bin after `now`, and its opening half kick and the drift
 // since the step began are corrected as if it had started with that length. Returns the change

@@ -175,7 +175,7 @@ class NeighbourTree {
     if (nodes_.empty()) return;
     walk(x,
          [&](const Node& nd) {
-           const double r = support * std::max(h_i, nd.hmax);
+           const double r = support * std::max(h_i, open_hmax(nd));
            return min_dist2(x, nd) < r * r;
          },
          [&](int k, const Vec<D>& dx, double r2) {
@@ -231,7 +231,7 @@ class NeighbourTree {
     collect(
         lo, hi,
         [&](const Node& nd) {
-          const double r = support * std::max(h_query, nd.hmax);
+          const double r = support * std::max(h_query, open_hmax(nd));
           return r * r;
         },
         [&](int k) {
@@ -268,6 +268,11 @@ class NeighbourTree {
 
   // Largest h in the tree (0 when empty).
   double hmax() const { return nodes_.empty() ? 0.0 : nodes_[0].hmax; }
+
+  // Test-only (InjectedDefects::neighbour_opening, set by the Simulation): symmetric queries open a
+  // node by the query's own h, so pairs inside the larger kernel of a neighbour with bigger h but
+  // outside the query's own are missed whenever their node is farther than support h_i.
+  bool defect_open_own_h = false;
 
  private:
   Box<D> box_;
@@ -329,6 +334,9 @@ class NeighbourTree {
       }
     }
   }
+
+  // The h a symmetric query opens a node with, beside its own: the node's largest h.
+  double open_hmax(const Node& nd) const { return defect_open_own_h ? 0.0 : nd.hmax; }
 
   // Squared distance from x to the node's box, over periodic images on periodic axes.
   double min_dist2(const Vec<D>& x, const Node& nd) const {

@@ -1,5 +1,6 @@
 // Proof that the timestep limiter matters: a small 3D Sedov blast with individual timesteps keeps
-// its energy with the limiter and visibly loses it without (the shock runs into sleeping gas).
+// its energy with the limiter and visibly loses it without (the shock runs into sleeping gas); and
+// that the limiter's audit finds it keeping its promise, and not when it allows one bin more.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,8 +12,15 @@ using namespace aprsph;
 
 namespace {
 
-double sedov_energy_drift(bool limiter) {
+struct SedovRun {
+  double energy_drift;
+  LimiterAudit audit;
+};
+
+SedovRun sedov_run(bool limiter, bool slack = false) {
   Simulation<3> sim;
+  sim.audit_limiter = 64;
+  sim.defects.limiter_slack = slack;
   sim.box.lo = Vec<3>::Constant(-0.5);
   sim.box.hi = Vec<3>::Constant(0.5);
   sim.box.periodic.fill(true);
@@ -34,8 +42,10 @@ double sedov_energy_drift(bool limiter) {
   sim.initialise();
   const double e0 = conserved_totals(sim.particles).total_energy();
   while (sim.time < 0.04 * (1 - 1e-12)) sim.step(0.04 - sim.time);
-  return std::abs(conserved_totals(sim.particles).total_energy() / e0 - 1.0);
+  return {std::abs(conserved_totals(sim.particles).total_energy() / e0 - 1.0), sim.limiter_audit};
 }
+
+double sedov_energy_drift(bool limiter) { return sedov_run(limiter).energy_drift; }
 
 }  // namespace
 
@@ -46,4 +56,12 @@ TEST(SedovLimiter, BlastKeepsItsEnergyOnlyWithTheLimiter) {
   EXPECT_LT(with, 2e-3);
   EXPECT_GT(without, 1e-2);
   EXPECT_GT(without / with, 10.0);
+}
+
+TEST(SedovLimiter, AuditFindsThePromiseKeptAndBrokenByOneBinOfSlack) {
+  const SedovRun kept = sedov_run(true), slack = sedov_run(true, true);
+  EXPECT_GT(kept.audit.checked, 1000);
+  EXPECT_EQ(kept.audit.violations, 0) << "first: particle " << kept.audit.first_id << " gap " << kept.audit.first_gap;
+  EXPECT_GT(slack.audit.violations, 0);
+  EXPECT_EQ(std::abs(slack.audit.first_gap), 3);  // the limiter states 2 (factor 4) and allowed 3
 }
