@@ -4,6 +4,8 @@
 add_library(aprsph_verification STATIC
   registry.cpp
   runner/common_params.cpp
+  runner/invariants.cpp
+  runner/prove_checks.cpp
   runner/run_loop.cpp
   runner/verify.cpp
   runner/bench.cpp)

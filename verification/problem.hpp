@@ -34,6 +34,14 @@ struct Check {
   std::vector<std::string> catches;
 };
 
+// A zero-violation gate on one run-time invariant of a run (runner/invariants.hpp: bins, neighbours,
+// h_rho, mass, ids); a run in which the invariant was never examined fails it too.
+inline Check invariant_check(const std::string& invariant, const std::string& run, std::vector<Tier> tiers,
+                             std::string why, std::vector<std::string> catches) {
+  return {"invariant_" + invariant + "_" + run, "invariant_violations_" + invariant, run, CheckKind::conservation_bound,
+          0.0, 0.0, std::move(tiers), std::move(why), std::move(catches)};
+}
+
 // One run of a problem within a tier: parameter overrides on top of the problem's defaults.
 struct RunSpec {
   std::string label;
@@ -112,6 +120,14 @@ struct Problem {
     bind(setup, measure, [](const ParamSet&, const auto&) { return std::vector<ZoneInfo>{}; });
   }
 };
+
+// The scene functions of dimension D.
+template <int D>
+const SceneFns<D>& scene_fns(const Problem& p) {
+  if constexpr (D == 1) return p.d1;
+  else if constexpr (D == 2) return p.d2;
+  else return p.d3;
+}
 
 }  // namespace aprsph::verification
 

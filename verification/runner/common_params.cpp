@@ -38,6 +38,9 @@ void declare_common_params(ParamSet& p) {
             P::in_range(0.0, 1.0));
   p.declare("max_particle_growth", 64.0, "fail if the particle count grows beyond this factor",
             P::greater_than(1.0));
+  p.declare("invariants_every", 10L, "steps between checks of the run-time invariants (0: off)", P::at_least(0));
+  p.declare("invariants_sample", 256L,
+            "particles per invariant check compared with brute force (and per limiter audit)", P::at_least(0));
 }
 
 HydroConfig hydro_config_from(const ParamSet& p) {

@@ -65,33 +65,6 @@ int cmd_run(const std::string& name, const std::string& config, const std::vecto
   return 0;
 }
 
-// Runs the tier under every defect its checks claim to catch; each must be caught by all of them.
-int prove_checks(VerifyOptions vo) {
-  std::vector<std::string> defects;
-  for (const auto& p : all_problems()) {
-    if (!vo.only.empty() && std::find(vo.only.begin(), vo.only.end(), p.name) == vo.only.end()) continue;
-    for (const auto& c : p.checks) {
-      if (std::find(c.tiers.begin(), c.tiers.end(), vo.tier) == c.tiers.end()) continue;
-      if (c.catches.empty()) throw InputError("check " + p.name + "/" + c.name + " claims to catch no defect");
-      for (const auto& d : c.catches)
-        if (std::find(defects.begin(), defects.end(), d) == defects.end()) defects.push_back(d);
-    }
-  }
-  int bad = 0;
-  const std::string base = vo.out;
-  for (const auto& d : defects) {
-    VerifyOptions v = vo;
-    v.defects = InjectedDefects{};
-    if (!v.defects.set(d)) throw InputError("a check claims the unknown defect '" + d + "'");
-    v.defect = d;
-    v.report = false;
-    v.out = base + "/defect_" + d;
-    if (run_verify(v) != 0) ++bad;
-  }
-  std::printf("prove-checks: %zu defects, %d not caught by every check that claims them\n", defects.size(), bad);
-  return (bad == 0 && !defects.empty()) ? 0 : 1;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -124,7 +97,10 @@ int main(int argc, char** argv) {
   verify->add_flag("--progress", progress, "progress lines for each run");
   verify->add_option("--threads", threads, "OpenMP threads");
   std::string defect;
-  bool prove = false;
+  bool prove = false, with_margins = false;
+  verify->add_flag("--margins", with_margins,
+                   "also rerun the tier under every claimed defect (OUT/defects) so the report lists each check's "
+                   "catch margin");
   verify->add_flag("--prove-checks", prove,
                    "TEST ONLY: rerun the tier once per defect that its checks claim to catch; exit 0 only if each is caught");
   verify->add_option("--inject-defect", defect, "TEST ONLY: inject a solver defect; exit 0 only if every check that claims to catch it fails");
@@ -155,13 +131,24 @@ int main(int argc, char** argv) {
       vo.jobs = jobs;
       vo.report = !no_report;
       vo.progress = progress;
-      if (!defect.empty() && !vo.defects.set(defect))
-        throw InputError("unknown --inject-defect '" + defect +
-                         "' (expected drop_grad_h, kernel_norm, break_symmetry, no_viscosity_switch)");
+      if (!defect.empty() && !vo.defects.set(defect)) {
+        std::string known;
+        for (const auto& n : InjectedDefects::names()) known += (known.empty() ? "" : ", ") + n;
+        throw InputError("unknown --inject-defect '" + defect + "' (expected one of " + known + ")");
+      }
       vo.defect = defect;
       if (!defect.empty()) vo.report = false;
       if (prove) return prove_checks(vo);
-      return run_verify(vo);
+      if (!with_margins) return run_verify(vo);
+      // The clean tier, then the defect runs beside it; the report reads OUT/defects/catch_margins.json.
+      VerifyOptions clean = vo, proof = vo;
+      clean.report = false;
+      proof.report = false;
+      proof.out = vo.out + "/defects";
+      const int status = run_verify(clean);
+      const int proven = prove_checks(proof);
+      const int report = vo.report ? run_report(vo.out) : 0;
+      return status != 0 || proven != 0 || report != 0 ? 1 : 0;
     }
     if (*bench) return run_bench(bench_opt);
   } catch (const InputError& e) {

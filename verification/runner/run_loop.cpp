@@ -15,6 +15,7 @@
 #include "solver/core/error.hpp"
 #include "solver/driver/conserved.hpp"
 #include "verification/runner/common_params.hpp"
+#include "verification/runner/invariants.hpp"
 #include "verification/runner/progress.hpp"
 #include "verification/setup/apr_params.hpp"
 
@@ -123,11 +124,14 @@ std::string conservation_row(const Simulation<D>& sim, const Conserved& c) {
   return os.str();
 }
 
+// The solver's settings from the parameters, and the test-only defects (the box's wrap too).
 template <int D>
-SceneFns<D> const& scene_fns(const Problem& p) {
-  if constexpr (D == 1) return p.d1;
-  else if constexpr (D == 2) return p.d2;
-  else return p.d3;
+void configure_solver(Simulation<D>& sim, const ParamSet& params, const RunOptions& opt) {
+  sim.hydro = hydro_config_from(params);
+  sim.defects = opt.defects;
+  sim.box.defect_wrap_x_length = opt.defects.wrap_x_length;
+  sim.dt_max = params.real("dt_max");
+  sim.integrator = integrator_config_from(params);
 }
 
 template <int D>
@@ -136,10 +140,7 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
   const SceneFns<D>& fns = scene_fns<D>(problem);
   const fs::path dir(opt.out_dir);
   Simulation<D> sim;
-  sim.hydro = hydro_config_from(params);
-  sim.defects = opt.defects;
-  sim.dt_max = params.real("dt_max");
-  sim.integrator = integrator_config_from(params);
+  configure_solver(sim, params, opt);
   const bool restart = !opt.restart_from.empty();
   if (restart) {
     const SnapshotMeta stored = read_snapshot(opt.restart_from, sim);
@@ -178,6 +179,8 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
     snapshots.push_back(name);
   };
   std::string cons_text = "time,n,mass,px,py,pz,lx,ly,lz,ekin,etherm,etot,epot,esink\n";
+  InvariantMonitor<D> invariants(sim, invariant_settings_from(params));
+  invariants.after_step(sim, 0, false);
   const Conserved c0 = totals(sim);
   const double sink0 = energy_sink(sim);
   cons_text += conservation_row(sim, c0);
@@ -224,6 +227,7 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
     if (static_cast<double>(sim.particles.size()) > growth * static_cast<double>(n0))
       throw StabilityError("particle count grew from " + std::to_string(n0) + " to " +
                            std::to_string(sim.particles.size()));
+    invariants.after_step(sim, sim.step_count - steps0, sim.time >= t_end);
     if ((sim.step_count - steps0) % cons_every == 0 || sim.time >= t_end)
       cons_text += conservation_row(sim, totals(sim));
     while (next_measure < measure_times.size() && measure_times[next_measure] <= sim.time)
@@ -241,6 +245,7 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
       break;
     }
   }
+  invariants.after_step(sim, sim.step_count - steps0, true);
   progress.finish(sim.time, sim.step_count);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (!measured_any) do_measure(static_cast<int>(measure_times.size()) - 1);
@@ -261,6 +266,7 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
   metrics["particle_updates"] = static_cast<double>(sim.particle_updates - updates0);
   metrics["updates_per_second"] = wall > 0 ? (sim.particle_updates - updates0) / wall : 0.0;
   metrics["n_particles"] = static_cast<double>(sim.particles.size());
+  invariants.add_metrics(metrics);
   json zones = json::array();
   if (fns.zones)
     for (const auto& z : fns.zones(params, sim)) zones.push_back({{"centre", z.centre}, {"radii", z.radii}});
@@ -275,6 +281,7 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
   result["recheck"] = rechecks;
   result["apr_ledger"] = fs::exists(dir / "apr_ledger.csv") ? json("apr_ledger.csv") : json(nullptr);
   result["accretion"] = fs::exists(dir / "accretion.csv") ? json("accretion.csv") : json(nullptr);
+  result["invariants"] = invariants.to_json();
   log << "finished at t = " << sim.time << " after " << sim.step_count << " steps, " << wall << " s\n";
   for (const auto& [stage, s] : sim.timers.seconds) log << "  stage " << stage << ": " << s << " s\n";
   for (const auto& [what, c] : sim.timers.counts) log << "  count " << what << ": " << c << "\n";

@@ -33,6 +33,19 @@ namespace aprsph::verification {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+double catch_margin(const Check& c, double v) {
+  if (!std::isfinite(v)) return INFINITY;
+  auto ratio = [](double num, double den) { return den > 0.0 ? num / den : (num > 0.0 ? INFINITY : 0.0); };
+  switch (c.kind) {
+    case CheckKind::below: return ratio(v, c.threshold);
+    case CheckKind::conservation_bound: return ratio(std::abs(v), c.threshold);
+    case CheckKind::above:
+    case CheckKind::order_at_least: return ratio(c.threshold, v);
+    case CheckKind::near_baseline: return ratio(std::abs(v - c.baseline), c.threshold * std::abs(c.baseline));
+  }
+  return INFINITY;
+}
+
 bool check_passes(const Check& c, double v) {
   if (!std::isfinite(v)) return false;
   switch (c.kind) {
@@ -73,6 +86,37 @@ struct DefectTally {
   int caught = 0, missed = 0;
 };
 
+// Problem-level sums of the run-time invariants over the runs that finished: violations and checks
+// per invariant. Violations are NaN where nothing was checked, so a zero-violation gate cannot
+// pass without having looked.
+void add_invariant_sums(const std::vector<Job*>& jobs, Metrics& out) {
+  const std::string viol = "invariant_violations_", seen = "invariant_checked_";
+  std::map<std::string, double> violations, checked;
+  for (const Job* j : jobs) {
+    if (j->result["status"] != "ok" || !j->result.contains("metrics")) continue;
+    for (const auto& [k, v] : j->result["metrics"].items()) {
+      if (k.rfind(viol, 0) == 0) violations[k.substr(viol.size())] += v.get<double>();
+      if (k.rfind(seen, 0) == 0) checked[k.substr(seen.size())] += v.get<double>();
+    }
+  }
+  for (const auto& [name, n] : checked) {
+    out[seen + name] = n;
+    out[viol + name] = n > 0 ? violations[name] : NAN;
+  }
+}
+
+// The first violation of each invariant a run reports, for the FAIL line.
+std::string invariant_failures(const json& result) {
+  std::string text;
+  if (!result.contains("invariants")) return text;
+  for (const auto& [name, t] : result["invariants"]["checks"].items()) {
+    if (t["violations"].get<long>() == 0) continue;
+    text += (text.empty() ? "" : "; ") + name + " " + std::to_string(t["violations"].get<long>()) + "x, first " +
+            (t["first"].is_string() ? t["first"].get<std::string>() : std::string("?"));
+  }
+  return text;
+}
+
 json evaluate_problem(const Problem& p, Tier tier, const std::vector<Job*>& jobs, int& passed, int& failed,
                       const std::string& defect, DefectTally& tally) {
   json runs = json::array();
@@ -94,6 +138,7 @@ json evaluate_problem(const Problem& p, Tier tier, const std::vector<Job*>& jobs
                     {"errors", err}, {"order", std::isfinite(f.order) ? json(f.order) : json(nullptr)},
                     {"order_sigma", std::isfinite(f.sigma) ? json(f.sigma) : json(nullptr)}});
   }
+  add_invariant_sums(jobs, problem_metrics);
   for (const Job* j : jobs) {
     json r = j->result;
     r["dir"] = p.name + "/" + j->spec.label;
@@ -117,12 +162,16 @@ json evaluate_problem(const Problem& p, Tier tier, const std::vector<Job*>& jobs
     (ok ? passed : failed)++;
     const bool claims = !defect.empty() && std::find(c.catches.begin(), c.catches.end(), defect) != c.catches.end();
     if (claims) (ok ? tally.missed : tally.caught)++;
-    checks.push_back({{"name", c.name}, {"metric", c.metric}, {"run", c.run}, {"kind", check_kind_name(c.kind)},
-                      {"value", std::isfinite(v) ? json(v) : json(nullptr)}, {"threshold", c.threshold},
-                      {"baseline", c.baseline}, {"pass", ok}, {"why", c.why}, {"catches", c.catches}});
-    std::printf("%-8s %-16s %-34s %-20s %12.4g %-6s %10.4g\n",
-                claims ? (ok ? "MISSED" : "CAUGHT") : (ok ? "PASS" : "FAIL"), p.name.c_str(),
-                c.name.c_str(), c.run.c_str(), v, check_kind_name(c.kind), c.threshold);
+    json entry = {{"name", c.name}, {"metric", c.metric}, {"run", c.run}, {"kind", check_kind_name(c.kind)},
+                  {"value", std::isfinite(v) ? json(v) : json(nullptr)}, {"threshold", c.threshold},
+                  {"baseline", c.baseline}, {"pass", ok}, {"why", c.why}, {"catches", c.catches}};
+    const double margin = catch_margin(c, v);
+    if (claims) entry["catch_margin"] = std::isfinite(margin) ? json(margin) : json("inf");
+    checks.push_back(entry);
+    std::printf("%-8s %-16s %-34s %-20s %12.4g %-6s %10.4g", claims ? (ok ? "MISSED" : "CAUGHT") : (ok ? "PASS" : "FAIL"),
+                p.name.c_str(), c.name.c_str(), c.run.c_str(), v, check_kind_name(c.kind), c.threshold);
+    if (claims) std::printf("  margin %.3g", margin);
+    std::printf("\n");
   }
   for (const Job* j : jobs)
     if (j->result["status"] != "ok" && j->spec.expect_failure) {
@@ -133,12 +182,27 @@ json evaluate_problem(const Problem& p, Tier tier, const std::vector<Job*>& jobs
       ++failed;
       std::printf("FAIL     %-16s run %s: %s\n", p.name.c_str(), j->spec.label.c_str(),
                   j->result["error"].dump().c_str());
+    } else if (const std::string bad = invariant_failures(j->result); !bad.empty() && !j->spec.expect_failure) {
+      // A run-time invariant broken anywhere in any run fails the problem (the zero-violation gate).
+      all = false;
+      ++failed;
+      std::printf("FAIL     %-16s run %s: invariants violated: %s\n", p.name.c_str(), j->spec.label.c_str(),
+                  bad.c_str());
     }
   return {{"name", p.name}, {"summary", p.summary}, {"pass", all}, {"runs", runs},
           {"convergence", conv}, {"checks", checks}, {"metrics", problem_metrics}};
 }
 
 }  // namespace
+
+int run_report(const std::string& out) {
+  if (std::string(APRSPH_REPORT_DIR).empty()) return 0;
+  const std::string cmd = std::string("PYTHONPATH='") + APRSPH_REPORT_DIR + "' '" + APRSPH_PYTHON +
+                          "' -m aprsph_report '" + out + "'";
+  const int status = std::system(cmd.c_str());
+  if (status != 0) std::fprintf(stderr, "error: the Python report failed or disagreed with the C++ metrics\n");
+  return status;
+}
 
 int run_verify(const VerifyOptions& opt) {
   const auto wall0 = std::chrono::steady_clock::now();
@@ -150,7 +214,11 @@ int run_verify(const VerifyOptions& opt) {
   }
   std::vector<Job> jobs;
   for (const Problem* p : problems)
-    for (const auto& spec : p->runs(opt.tier)) jobs.push_back(Job{p, spec, json()});
+    for (const auto& spec : p->runs(opt.tier)) {
+      const auto wanted = opt.only_runs.find(p->name);
+      if (wanted != opt.only_runs.end() && !wanted->second.count(spec.label)) continue;
+      jobs.push_back(Job{p, spec, json()});
+    }
   fs::create_directories(opt.out);
   const int n_jobs = std::max(1, opt.jobs);
   const int threads_total = omp_get_max_threads();
@@ -199,6 +267,7 @@ int run_verify(const VerifyOptions& opt) {
     std::vector<Job*> mine;
     for (auto& j : jobs)
       if (j.problem == p) mine.push_back(&j);
+    if (mine.empty() && !opt.defect.empty()) continue;  // no check of this problem claims the defect
     json pr = evaluate_problem(*p, opt.tier, mine, passed, failed, opt.defect, tally);
     all = all && pr["pass"].get<bool>();
     out_problems.push_back(pr);
@@ -219,16 +288,8 @@ int run_verify(const VerifyOptions& opt) {
   }
   fs::rename(path.string() + ".tmp", path);
   if (!input_error.empty()) std::fprintf(stderr, "error: %s\n", input_error.c_str());
-  int report_status = 0;
-  if (opt.report && std::string(APRSPH_REPORT_DIR).size() > 0) {
-    const std::string cmd = std::string("PYTHONPATH='") + APRSPH_REPORT_DIR + "' '" + APRSPH_PYTHON +
-                            "' -m aprsph_report '" + opt.out + "'";
-    report_status = std::system(cmd.c_str());
-    if (report_status != 0) {
-      std::fprintf(stderr, "error: the Python report failed or disagreed with the C++ metrics\n");
-      ++failed;
-    }
-  }
+  const int report_status = opt.report ? run_report(opt.out) : 0;
+  if (report_status != 0) ++failed;
   if (!opt.defect.empty()) {
     // Defect mode: the verdict is whether the checks that claim this defect all caught it.
     std::printf("defect %s: %d checks caught it, %d missed it\n", opt.defect.c_str(), tally.caught, tally.missed);

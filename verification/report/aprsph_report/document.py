@@ -6,7 +6,11 @@ from dataclasses import dataclass
 from .recheck import disagreements, fit_order
 
 META_KEYS = ("commit", "compiler", "flags", "threads", "machine", "tier", "started", "wall_seconds")
-CHECK_HEADERS = ("problem", "check", "metric", "run", "value", "threshold", "kind", "result", "why")
+CHECK_HEADERS = ("problem", "check", "metric", "run", "value", "threshold", "kind", "result", "catch margins", "why")
+MARGIN_HEADERS = ("problem", "check", "defect", "value under the defect", "threshold", "kind", "catch margin",
+                  "verdict")
+# A claim is caught by a clear margin at this ratio of the value under the defect to the bound (verify.hpp).
+CLEAR_MARGIN = 1.5
 RECHECK_HEADERS = ("problem", "run", "metric", "kind", "C++", "Python", "relative difference", "result", "note")
 CONVERGENCE_HEADERS = ("name", "metric", "variant", "resolutions", "errors", "order (C++)", "σ (C++)",
                        "order (Python fit)", "σ (Python fit)")
@@ -66,12 +70,51 @@ def meta_table(meta):
     return Table(("key", "value"), [(key, fmt(meta.get(key))) for key in keys])
 
 
-def check_rows(problems):
+def margin_value(entry):
+    """A claim's catch margin as a float ("inf": its run failed under the defect)."""
+    value = entry.get("margin")
+    return math.inf if value == "inf" or value is None else float(value)
+
+
+def margin_verdict(entry):
+    value = margin_value(entry)
+    return "clear" if value >= CLEAR_MARGIN else ("WEAK" if value > 1.0 else "MISSED")
+
+
+def margins_of(margins, problem, check):
+    """'defect: margin' for every defect run that claimed this check."""
+    return ", ".join(f"{m['defect']}: {fmt(margin_value(m), 3)}" for m in margins
+                     if m.get("problem") == problem and m.get("check") == check)
+
+
+def check_rows(problems, margins=()):
     """One row per check of each problem given."""
     return [(p.name, fmt(c.get("name")), fmt(c.get("metric")), fmt(c.get("run")) if c.get("run") else "(problem)",
              fmt(c.get("value")), fmt(c.get("threshold")), fmt(c.get("kind")), verdict(c.get("pass")),
-             fmt(c.get("why")))
+             margins_of(margins, p.name, c.get("name")) or "–", fmt(c.get("why")))
             for p in problems for c in p.checks]
+
+
+def margin_table(margins):
+    """Every claim of every defect run, weakest first."""
+    rows = sorted(margins, key=margin_value)
+    return Table(MARGIN_HEADERS, [(fmt(m.get("problem")), fmt(m.get("check")), fmt(m.get("defect")),
+                                   fmt(m.get("value")), fmt(m.get("threshold")), fmt(m.get("kind")),
+                                   fmt(margin_value(m), 3), margin_verdict(m)) for m in rows])
+
+
+def margin_blocks(margins):
+    """The catch-margin section: how far each claimed defect drives its check beyond the bound."""
+    if not margins:
+        return [Heading(2, "Catch margins"),
+                Para("Not measured in this run: `aprsph verify --margins` reruns the tier under every defect the "
+                     "checks claim and lists, for each claim, the value under the defect over the threshold.")]
+    weak = [m for m in margins if margin_value(m) < CLEAR_MARGIN]
+    text = (f"{len(margins)} claims of {len({m['defect'] for m in margins})} injected defects; "
+            f"{len(weak)} below the clear margin {CLEAR_MARGIN} (value under the defect / threshold for upper "
+            "bounds, threshold / value for lower bounds, |value - baseline| / (tolerance |baseline|) near a "
+            "baseline; inf: the run failed under the defect).")
+    return [Heading(2, "Catch margins"), Para(text), margin_table(margins)]
 
 
 def recheck_result(row):
@@ -128,11 +171,11 @@ def remedy_table(problem):
     return Table(("run", "status") + tuple(cols), rows)
 
 
-def problem_blocks(problem, figures):
+def problem_blocks(problem, figures, margins=()):
     """The section of one problem: summary, figures, checks, convergence and runs."""
     blocks = [Heading(2, f"{problem.name} — {verdict(problem.passed)}"), Para(problem.summary or "")]
     blocks += [Image(caption, path) for caption, path in figures.problems.get(problem.name, [])]
-    blocks += [Heading(3, "Checks"), Table(CHECK_HEADERS, check_rows([problem]))]
+    blocks += [Heading(3, "Checks"), Table(CHECK_HEADERS, check_rows([problem], margins))]
     if problem.convergence:
         table = Table(CONVERGENCE_HEADERS, [convergence_row(c) for c in problem.convergence])
         blocks += [Heading(3, "Convergence"), table]
@@ -159,11 +202,12 @@ def build(report, rows, figures):
     """All blocks of the report, in order."""
     blocks = [Heading(1, "aprsph verification report"), overview(report, rows),
               Heading(2, "Meta"), meta_table(report.meta),
-              Heading(2, "Summary of checks"), Table(CHECK_HEADERS, check_rows(report.problems)),
-              Heading(2, "Recheck: C++ value against Python recomputation"),
-              Table(RECHECK_HEADERS, recheck_rows(rows))]
+              Heading(2, "Summary of checks"), Table(CHECK_HEADERS, check_rows(report.problems, report.margins))]
+    blocks += margin_blocks(report.margins)
+    blocks += [Heading(2, "Recheck: C++ value against Python recomputation"),
+               Table(RECHECK_HEADERS, recheck_rows(rows))]
     if figures.skipped:
         blocks += [Heading(2, "Figures not drawn"), Table(("reason",), [(s,) for s in figures.skipped])]
     for problem in report.problems:
-        blocks += problem_blocks(problem, figures)
+        blocks += problem_blocks(problem, figures, report.margins)
     return blocks

@@ -8,7 +8,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from . import REPORT_SCHEMA, RESULT_SCHEMA, SNAPSHOT_FORMAT
+from . import MARGINS_SCHEMA, REPORT_SCHEMA, RESULT_SCHEMA, SNAPSHOT_FORMAT
 
 CONSERVATION_COLUMNS = ("time", "n", "mass", "px", "py", "pz", "lx", "ly", "lz", "ekin", "etherm", "etot")
 LEDGER_COLUMNS = ("time", "splits", "merges")
@@ -101,12 +101,14 @@ class Problem:
 
 @dataclass
 class Report:
-    """The whole catalogue run read from OUT/report.json."""
+    """The whole catalogue run read from OUT/report.json, with the defect runs' catch margins when
+    `aprsph verify --margins` wrote them (OUT/defects/catch_margins.json)."""
 
     path: Path
     meta: dict
     passed: bool
     problems: list
+    margins: list = field(default_factory=list)
 
     @property
     def out_dir(self):
@@ -198,7 +200,22 @@ def load_report(out_dir):
     if not isinstance(data["problems"], list):
         raise LoadError(path, "problems is not a list")
     problems = [_make_problem(path, entry, i) for i, entry in enumerate(data["problems"])]
-    return Report(path=path, meta=data["meta"], passed=bool(data.get("pass", False)), problems=problems)
+    return Report(path=path, meta=data["meta"], passed=bool(data.get("pass", False)), problems=problems,
+                  margins=load_margins(Path(out_dir)))
+
+
+def load_margins(out_dir):
+    """The catch margins of OUT/defects/catch_margins.json (or OUT/catch_margins.json), [] when absent."""
+    for path in (out_dir / "defects" / "catch_margins.json", out_dir / "catch_margins.json"):
+        if path.is_file():
+            data = read_json(path, MARGINS_SCHEMA)
+            margins = data.get("margins")
+            if not isinstance(margins, list):
+                raise LoadError(path, "margins is not a list")
+            for i, entry in enumerate(margins):
+                _require(path, entry, ("problem", "check", "defect", "margin"), f"margins[{i}]")
+            return margins
+    return []
 
 
 def _make_problem(path, entry, index):

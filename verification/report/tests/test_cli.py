@@ -36,7 +36,8 @@ def test_consistent_catalogue_writes_everything(rendered):
 def test_markdown_has_meta_checks_and_recheck(rendered):
     catalogue = rendered[0]
     text = (catalogue / "report.md").read_text()
-    assert "| problem | check | metric | run | value | threshold | kind | result | why |" in text
+    assert "| problem | check | metric | run | value | threshold | kind | result | catch margins | why |" in text
+    assert "## Catch margins" in text
     assert "| blob | apr_vs_fine | rho_l1 | apr_n24 | 3 | 1.5 | near_baseline | **FAIL** |" in text
     assert "| sound_wave | order_rho_l1 | order | (problem) |" in text
     assert "| commit | abc123 |" in text and "| tier | smoke |" in text

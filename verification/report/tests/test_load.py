@@ -151,3 +151,20 @@ def test_conservation_csv_missing_column_and_ragged_row(tmp_path):
     with pytest.raises(LoadError) as err:
         load_conservation(path)
     assert "line 2" in one_line(err) and "truncated" in one_line(err)
+
+
+def test_report_reads_the_catch_margins_of_its_defect_runs(catalogue):
+    assert load_report(catalogue).margins == []
+    entry = {"problem": "sound_wave", "check": "rho_l1", "defect": "kernel_norm", "margin": 2.5}
+    (catalogue / "defects").mkdir()
+    (catalogue / "defects" / "catch_margins.json").write_text(
+        json.dumps({"schema": "aprsph-margins/1", "margins": [entry]}))
+    assert load_report(catalogue).margins == [entry]
+
+
+def test_catch_margins_without_a_defect_are_refused(catalogue):
+    (catalogue / "catch_margins.json").write_text(
+        json.dumps({"schema": "aprsph-margins/1", "margins": [{"problem": "p", "check": "c", "margin": 1}]}))
+    with pytest.raises(LoadError) as err:
+        load_report(catalogue)
+    assert "margins[0] lacks defect" in one_line(err)
