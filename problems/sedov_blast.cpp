@@ -13,6 +13,7 @@
 #include "reference/analytic/sedov.hpp"
 #include "verification/metrics/norms.hpp"
 #include "verification/problem.hpp"
+#include "verification/setup/alpha_start.hpp"
 #include "verification/setup/lattice.hpp"
 
 namespace {
@@ -28,6 +29,7 @@ void declare(ParamSet& p) {
             ParamSet::greater_than(0.0));
   p.declare("deposit_h", 1.5, "radius of the kernel-weighted energy deposit, in lattice spacings",
             ParamSet::greater_than(0.0));
+  declare_alpha_start(p);
   p.set_default("dim", 3L);
   p.set_default("gamma", 5.0 / 3.0);
   p.set_default("t_end", 0.04);
@@ -48,9 +50,10 @@ void setup(const ParamSet& ps, Simulation<D>& sim, bool fresh) {
   const double m = rho0 * std::pow(dx, D);
   const double u_amb = ps.real("p_ambient") / ((gamma - 1.0) * rho0);
   const double h = sim.hydro.h_fact * dx;
+  const double alpha0 = alpha_start(ps, sim.hydro);
   lattice_points<D>(sim.box.lo, n, regular_spacing<D>(dx, false), false, [&](const Vec<D>& x) {
     sim.particles.append(x, Vec<D>::Zero(), m, h, u_amb);
-    sim.particles.alpha.back() = sim.hydro.alpha_max;
+    sim.particles.alpha.back() = alpha0;
   });
   // Kernel-weighted deposit (cubic-spline shape in r / r_dep), normalised so sum m u = E exactly.
   const double r_dep = ps.real("deposit_h") * dx * 2.0;

@@ -10,11 +10,16 @@
 // over the tube and inside the zone against the cost tell whether APR buys the fine accuracy
 // where it is wanted for less (the target: in-zone error within 10% of the fine run).
 // In 3D the zone is wider than the periodic tube, so it is a slab across it (see runs()).
+// With boundary = periodic the tube has no walls and is periodic in x too: the left state fills
+// [-0.5, 0), the right [0, 0.5), so a second, mirrored Sod problem starts at x = +-0.5; the exact
+// solution is the nearer interface's until the two shocks meet at t = 0.25 / v_shock (0.143 for
+// Sod's states). Used by galilean_invariance, where every particle crosses the x edges.
 #include <cmath>
 
 #include "reference/analytic/riemann.hpp"
 #include "verification/metrics/norms.hpp"
 #include "verification/problem.hpp"
+#include "verification/setup/alpha_start.hpp"
 #include "verification/setup/apr_params.hpp"
 #include "verification/setup/lattice.hpp"
 
@@ -40,6 +45,9 @@ void declare(ParamSet& p) {
   p.declare("p_r", 0.1, "right pressure", ParamSet::greater_than(0.0));
   p.declare("nx", 128L, "particles across the left half in x", ParamSet::at_least(8));
   p.declare("layout", std::string("closepacked"), "lattice in 2D/3D", ParamSet::one_of({"closepacked", "cubic"}));
+  declare_alpha_start(p);
+  p.declare("boundary", std::string("walls"), "x ends: fixed walls, or periodic (a second interface at x = +-0.5)",
+            ParamSet::one_of({"walls", "periodic"}));
   p.set_default("gamma", 1.4);
   p.set_default("t_end", 0.2);
   p.set_default("n_snapshots", 0L);
@@ -70,7 +78,8 @@ void setup(const ParamSet& ps, Simulation<D>& sim, bool fresh) {
   sim.box.lo = Vec<D>::Zero();
   sim.box.lo[0] = -0.5;
   sim.box.hi[0] = 0.5;
-  sim.box.periodic[0] = false;
+  const bool periodic = ps.text("boundary") == "periodic";
+  sim.box.periodic[0] = periodic;
   for (int k = 1; k < D; ++k) {
     sim.box.hi[k] = nt * sp_l[k];
     sim.box.periodic[k] = true;
@@ -95,6 +104,7 @@ void setup(const ParamSet& ps, Simulation<D>& sim, bool fresh) {
   const double m = s.rho_l * vol_cell_l;
   n_r[0] = static_cast<int>(std::max(1L, std::lround(0.5 * s.rho_r * cross_r / m)));
   sp_r[0] = 0.5 / n_r[0];
+  const double alpha0 = alpha_start(ps, sim.hydro);
   auto add_side = [&](double lo_x, const std::array<int, D>& n, const Vec<D>& sp, double rho, double p) {
     Vec<D> lo = sim.box.lo;
     lo[0] = lo_x;
@@ -102,19 +112,29 @@ void setup(const ParamSet& ps, Simulation<D>& sim, bool fresh) {
     const double u = p / ((gamma - 1.0) * rho);
     const double wall = support * h;  // one kernel radius of fixed particles at each end
     lattice_points<D>(lo, n, sp, s.close_packed, [&](const Vec<D>& x) {
-      const bool fixed = x[0] < sim.box.lo[0] + wall || x[0] > sim.box.hi[0] - wall;
+      const bool fixed = !periodic && (x[0] < sim.box.lo[0] + wall || x[0] > sim.box.hi[0] - wall);
       sim.particles.append(x, Vec<D>::Zero(), m, h, u, fixed);
-      sim.particles.alpha.back() = sim.hydro.alpha_max;
+      sim.particles.alpha.back() = alpha0;
     });
   };
   add_side(-0.5, n_l, sp_l, s.rho_l, s.p_l);
   add_side(0.0, n_r, sp_r, s.rho_r, s.p_r);
 }
 
+// The exact solution at x: the tube's, or in the periodic tube the nearer interface's (the one at
+// x = +-0.5 is the tube mirrored, right state inside; valid until the waves of the two meet).
+reference::RiemannSample sample_exact(const reference::RiemannSolution& exact, bool periodic, double x, double t) {
+  if (!periodic || std::abs(x) < 0.25) return exact.sample(x, t);
+  reference::RiemannSample m = exact.sample(x > 0.0 ? 0.5 - x : -0.5 - x, t);
+  m.v = -m.v;
+  return m;
+}
+
 template <int D>
 Measurement measure(const ParamSet& ps, const Simulation<D>& sim, int) {
   const SodParams s = SodParams::from(ps);
   const reference::RiemannSolution exact({s.rho_l, 0.0, s.p_l}, {s.rho_r, 0.0, s.p_r}, ps.real("gamma"), s.x0);
+  const bool periodic = ps.text("boundary") == "periodic";
   const auto& p = sim.particles;
   const std::size_t n = p.size();
   std::vector<double> rho(n), rho_ref(n), vx(n), vx_ref(n), pr(n), pr_ref(n), u(n), u_ref(n), mass(n);
@@ -126,7 +146,7 @@ Measurement measure(const ParamSet& ps, const Simulation<D>& sim, int) {
   const double x_contact = s.x0 + exact.v_star() * sim.time;
   double p_blip = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    const auto ex = exact.sample(p.pos[i][0], sim.time);
+    const auto ex = sample_exact(exact, periodic, p.pos[i][0], sim.time);
     rho[i] = p.rho[i];
     rho_ref[i] = ex.rho;
     vx[i] = p.vel[i][0];
@@ -169,7 +189,8 @@ Measurement measure(const ParamSet& ps, const Simulation<D>& sim, int) {
   for (std::size_t i = 0; i < n; ++i) {
     if (!mask[i]) continue;
     const double x = p.pos[i][0], reach = 3.0 * p.h[i];
-    const auto lo = exact.sample(x - reach, sim.time), hi = exact.sample(x + reach, sim.time);
+    const auto lo = sample_exact(exact, periodic, x - reach, sim.time);
+    const auto hi = sample_exact(exact, periodic, x + reach, sim.time);
     const double r = sim.box.separation(p.pos[i], centre).norm();
     if (vx_ref[i] == 0.0 && lo.v == 0.0 && hi.v == 0.0) {
       v2_rest += p.vel[i].squaredNorm(), ++n_rest;

@@ -27,7 +27,12 @@ std::unique_ptr<Simulation<D>> make_twin(const Simulation<D>& sim) {
 template <int D>
 class RestTwin : public StepModule<D> {
  public:
-  explicit RestTwin(std::unique_ptr<Simulation<D>> twin) : twin_(std::move(twin)) { twin_->follow_dt_limit = true; }
+  // Without `lockstep` the twin takes its own steps and is only cut at the times it is asked for
+  // (galilean_invariance: its timesteps are part of what is compared).
+  explicit RestTwin(std::unique_ptr<Simulation<D>> twin, bool lockstep = true)
+      : twin_(std::move(twin)), lockstep_(lockstep) {
+    twin_->follow_dt_limit = lockstep;
+  }
   const char* name() const override { return "rest_twin"; }
   // Lockstep: the twin first takes the run's last step exactly (follow_dt_limit: the run's own
   // bound on new APR children differs from the twin's in the last digits), then the run's next step
@@ -36,7 +41,7 @@ class RestTwin : public StepModule<D> {
   // Added after the Apr module, so the cap is the last word on the run's dt.
   void before_step(Simulation<D>& sim) override {
     at(sim.time);
-    sim.dt_next = std::min(sim.dt_next, twin_->dt_next);
+    if (lockstep_) sim.dt_next = std::min(sim.dt_next, twin_->dt_next);
   }
   // The twin advanced to time t (its own timesteps, cut at t as the run loop cuts at its stops).
   // Const because measurements see the run as const: the twin is the run's companion state, owned
@@ -52,6 +57,7 @@ class RestTwin : public StepModule<D> {
 
  private:
   std::unique_ptr<Simulation<D>> twin_;
+  bool lockstep_;
 };
 
 }  // namespace aprsph::verification

@@ -1,0 +1,93 @@
+// A run's rest-frame twin for Galilean invariance: the same scene unboosted, stepped on its own
+// timesteps and compared with the run in the co-moving frame (x - V t, v - V) particle by particle,
+// at the start of every step (every block with individual timesteps) and at each measurement.
+#pragma once
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "verification/setup/rest_twin.hpp"
+
+namespace aprsph::verification {
+
+// Largest differences seen, each dimensionless: positions in the twin particle's h, velocities in
+// the reference sound speed, density and internal energy relative, alpha absolute.
+struct FrameDiff {
+  double dx = 0.0, dv = 0.0, drho = 0.0, du = 0.0, dalpha = 0.0;
+  long unmatched = 0;  // particles without a twin within h/2 (or of another level), plus the count difference
+  long comparisons = 0;
+  double max() const { return std::max({dx, dv, drho, du, dalpha}); }
+  void keep_max(const FrameDiff& o) {
+    dx = std::max(dx, o.dx), dv = std::max(dv, o.dv), drho = std::max(drho, o.drho);
+    du = std::max(du, o.du), dalpha = std::max(dalpha, o.dalpha);
+    unmatched = std::max(unmatched, o.unmatched);
+    comparisons += o.comparisons;
+  }
+};
+
+template <int D>
+class FrameTwin : public StepModule<D> {
+ public:
+  FrameTwin(std::unique_ptr<Simulation<D>> rest, const Vec<D>& velocity, double c_ref)
+      : rest_(std::move(rest), false), velocity_(velocity), c_ref_(c_ref) {}
+  const char* name() const override { return "frame_twin"; }
+
+  // Added before the scene's own modules, so both runs are compared before APR acts at this time.
+  void before_step(Simulation<D>& sim) override {
+    if (sim.integrator.individual_timesteps && sim.synchronised_particles().size() != sim.particles.size()) return;
+    compare(sim);
+  }
+
+  // The twin advanced to the run's time and the differences now (also kept in peak()). Const for
+  // the measurement; the twin and the peak are the run's companion state.
+  FrameDiff compare(const Simulation<D>& sim) const {
+    const Simulation<D>& rest = rest_.at(sim.time);
+    // The comparison's own wrap is the correct one, whatever defect the runs carry.
+    Box<D> box = rest.box;
+    box.defect_wrap_x_length = false;
+    std::vector<Vec<D>> xr = rest.particles.pos;
+    for (auto& x : xr) box.wrap(x);
+    NeighbourTree<D> tree;
+    tree.build(xr, rest.particles.h, box);
+    const auto& p = sim.particles;
+    const auto& r = rest.particles;
+    FrameDiff now;
+    now.comparisons = 1;
+    now.unmatched = std::labs(static_cast<long>(p.size()) - static_cast<long>(r.size()));
+    std::vector<Neighbour<D>> nb;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      Vec<D> x = p.pos[i] - velocity_ * sim.time;
+      box.wrap(x);
+      tree.gather(x, 0.5 * p.h[i], nb);
+      int j = -1;
+      double best = INFINITY;
+      for (const auto& n : nb) {
+        const int k = n.j;  // an index into the twin's particles (the tree is over xr, not reordered)
+        const bool same_level = !p.apr_enabled() || !r.apr_enabled() || p.level[i] == r.level[k];
+        if (same_level && n.r2 < best) best = n.r2, j = k;
+      }
+      if (j < 0) {
+        ++now.unmatched;
+        continue;
+      }
+      now.dx = std::max(now.dx, std::sqrt(best) / r.h[j]);
+      now.dv = std::max(now.dv, (p.vel[i] - velocity_ - r.vel[j]).norm() / c_ref_);
+      now.drho = std::max(now.drho, std::abs(p.rho[i] / r.rho[j] - 1.0));
+      if (r.u[j] > 0.0) now.du = std::max(now.du, std::abs(p.u[i] / r.u[j] - 1.0));
+      now.dalpha = std::max(now.dalpha, std::abs(p.alpha[i] - r.alpha[j]));
+    }
+    peak_.keep_max(now);
+    return now;
+  }
+
+  const FrameDiff& peak() const { return peak_; }
+  const Vec<D>& velocity() const { return velocity_; }
+
+ private:
+  RestTwin<D> rest_;
+  Vec<D> velocity_;
+  double c_ref_;
+  mutable FrameDiff peak_;
+};
+
+}  // namespace aprsph::verification
