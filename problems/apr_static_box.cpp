@@ -171,6 +171,15 @@ APRSPH_PROBLEM(apr_static_box) {
        "children: measured 2.64e-5 (bound 1.33x; 4.4e-5 with separation-only relaxation, 3.2e-5 with "
        "number-density h, 7.0e-5 with mass-based h alone); asymmetric split 8.0e-5",
        {asym}},
+      invariant_check("mass", "d1_l1_refine", st,
+                      "every particle's mass times 2^level is the lattice's mass m0, exactly (halving and the sum "
+                      "of two siblings are exact in binary), every particle every 10 steps: 0 violations; children "
+                      "taking m (1/2 +- 2^-20) break it at the first check",
+                      {"apr_child_mass"}),
+      invariant_check("ids", "d1_l1_refine", st,
+                      "IDs unique over all particles, every 10 steps: 0 duplicates; two children given one ID "
+                      "break it at the first check",
+                      {"apr_duplicate_id"}),
   };
   return p;
 }

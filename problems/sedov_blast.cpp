@@ -138,16 +138,23 @@ APRSPH_PROBLEM(sedov_blast) {
   // shell with global steps, 0.115 without the limiter) is reported but not gated: at 24 per side
   // no injected defect moves the peak out of its dx/2 shell.
   p.checks = {
-      {"rho_l1_n24", "rho_l1", "n24_individual", CheckKind::below, 0.445, 0.0, all,
-       "L1 density error within 1.25 r_s against the similarity profile at t = 0.04: measured 0.4367 (global "
-       "steps 0.4360, 0.16% apart; deterministic run); bound +1.9%; a 5% kernel-gradient error gives 0.4506, a "
-       "dropped grad-h term 0.4485",
+      {"rho_l1_n24", "rho_l1", "n24_individual", CheckKind::near_baseline, 0.017, 0.43666, all,
+       "L1 density error within 1.25 r_s against the similarity profile at t = 0.04: measured 0.43666 (global "
+       "steps 0.4360, 0.16% apart; deterministic run); a regression gate within 1.7% of it, both ways (an upper "
+       "bound at +1.9% caught the defects below by 1.01x only); a 5% kernel-gradient error gives 0.4506 "
+       "(+3.2%), a dropped grad-h term 0.4485 (+2.7%)",
        {"kernel_norm", "drop_grad_h"}},
       {"energy_n24", "energy_drift", "n24_individual", CheckKind::conservation_bound, 8e-4, 0.0, all,
        "individual timesteps do not conserve energy to round-off (kicks of different length): measured 3.1e-4 "
        "with the limiter (global steps 1.25e-3 over 40 steps; 0.38 without the limiter); a dropped grad-h term "
        "gives 1.2e-3",
        {"drop_grad_h"}},
+      invariant_check("bins", "n24_individual", all,
+                      "what the limiter promises (Saitoh & Makino 2009), audited after every pass at every substep on "
+                      "up to 256 particles starting a step: each neighbour within 2 bins (factor 4), a sleeping one "
+                      "no more than 2 shallower: 0 violations; a limiter allowing one bin more (which moves the "
+                      "density error in its 9th digit only) breaks it at the first substep",
+                      {"limiter_slack"}),
   };
   return p;
 }

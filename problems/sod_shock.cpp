@@ -378,8 +378,9 @@ APRSPH_PROBLEM(sod_shock) {
        {"kernel_norm", "break_symmetry"}},
       {"v_l1_3d_n32", "v_l1", "d3_n32", CheckKind::below, 0.023, 0.0, st,
        "3D close-packed tube, 32 across the left half: measured 2.02e-2, bound +14% (deterministic run, same "
-       "bits on every machine with this build); a 5% kernel-gradient error gives 2.63e-2",
-       {"kernel_norm", "break_symmetry"}},
+       "bits on every machine with this build); an asymmetric force gives 0.24 (a 5% kernel-gradient error, "
+       "2.63e-2, is caught by too thin a margin, 1.14, to claim here; the 1D tube catches it)",
+       {"break_symmetry"}},
       {"energy_1d_n512", "energy_drift", "d1_n512", CheckKind::conservation_bound, 1e-4, 0.0, st,
        "total energy is conserved up to the leapfrog's time-stepping error (walls are fixed and do no work): "
        "measured 2.5e-5 at 512 and 4.3e-5 at 256 (falls with dt); an asymmetric force gives 8.8e-2",
@@ -390,9 +391,9 @@ APRSPH_PROBLEM(sod_shock) {
        "at gradient limit 0.1, 5.20e-3 with the translation at limit 0.1, 5.80e-3 with the parent's alpha for "
        "children, 8.96e-3 with number-density h) against uniform fine 4.45e-3 and coarse 8.21e-3: 1.065x the "
        "fine run, at 0.46x its wall time and 0.36x its particle updates; bound: the issue's target, within "
-       "10% of the fine run (4.45e-3 x 1.1); an asymmetric split gives 9.08e-3, a 5% kernel-gradient error "
-       "6.7e-3",
-       {"apr_asymmetric_split", "kernel_norm", "break_symmetry"}},
+       "10% of the fine run (4.45e-3 x 1.1); an asymmetric split gives 9.08e-3 (a 5% kernel-gradient error, "
+       "6.75e-3, is 1.38x the bound, too thin a margin to claim)",
+       {"apr_asymmetric_split", "break_symmetry"}},
       {"rho_l1_outside_apr_1d", "rho_l1_outside", "d1_apr_n256", CheckKind::below, 4.4e-3, 0.0, st,
        "L1(rho) outside the zone, where APR runs the coarse lattice: measured 3.43e-3 (3.71e-3 with "
        "number-density h) against the uniform coarse 4.40e-3; bound: the issue's 'must not degrade outside "
@@ -417,18 +418,19 @@ APRSPH_PROBLEM(sod_shock) {
        "against the coarse tube's 7.07e-3 at that floor); regression gate at measured +22%; an asymmetric "
        "split gives 2.36e-2, a 5% kernel-gradient error 1.69e-2",
        {"apr_asymmetric_split", "kernel_norm", "break_symmetry"}},
-      {"p_blip_contact_apr_1d", "p_blip_contact", "d1_apr_n256", CheckKind::below, 0.020, 0.0, st,
+      {"p_blip_contact_apr_1d", "p_blip_contact", "d1_apr_n256", CheckKind::below, 0.019, 0.0, st,
        "largest |p/p* - 1| within 2h of the contact (inside the zone at t = 0.2): measured 1.55% with the "
        "defaults (1.94% with separation-only relaxation at gradient limit 0.1, 1.42% without the child "
-       "relaxation, 1.03% with number-density h) against uniform coarse 1.77% and fine 1.08%; bound +29%; an "
+       "relaxation, 1.03% with number-density h) against uniform coarse 1.77% and fine 1.08%; bound +23%; an "
        "asymmetric split gives 2.93%, an asymmetric force 34.4%",
        {"apr_asymmetric_split", "break_symmetry"}},
       {"energy_apr_1d", "energy_drift", "d1_apr_n256", CheckKind::conservation_bound, 7.5e-5, 0.0, st,
        "splits conserve energy exactly and merges put mu/2 |dv|^2 into heat; what is left is leapfrog error "
        "of the relaxing children: measured 5.74e-5 (6.1e-5 with separation-only relaxation, 1.97e-4 with "
-       "number-density h; uniform coarse 4.3e-5); bound 1.31x (deterministic run); an asymmetric split gives "
-       "8.7e-5",
-       {"apr_asymmetric_split", "break_symmetry"}},
+       "number-density h; uniform coarse 4.3e-5); bound 1.31x (deterministic run); an asymmetric force gives "
+       "8.2e-2 (an asymmetric split, 8.7e-5, is 1.16x the bound, too thin a margin to claim; the zone's "
+       "density error catches it)",
+       {"break_symmetry"}},
       // 3D APR in Phantom's setup at nx = 32, the wide zone (slab across the tube, covered for x in
       // [-0.15, 0.25]) against uniform coarse (32) and fine (64, standard tier) tubes. Deterministic:
       // the same bits with 1 and 2 threads.
@@ -441,13 +443,14 @@ APRSPH_PROBLEM(sod_shock) {
       {"rho_l1_outside_apr_3d", "rho_l1_outside", "d3_wide_apr_n32", CheckKind::below, 0.0094, 0.0, st,
        "3D L1(rho) outside the zone: measured 8.86e-3 with the defaults against the uniform coarse 9.37e-3 "
        "(1.08e-2 with number-density h: the h ramp made 'must not degrade outside' hold); bound: the coarse "
-       "tube's value; an asymmetric split gives 1.13e-2, a 5% kernel-gradient error 1.18e-2",
-       {"apr_asymmetric_split", "kernel_norm", "break_symmetry"}},
+       "tube's value; an asymmetric force gives 4.4e-2 (an asymmetric split, 1.12e-2, and a 5% kernel-gradient "
+       "error, 1.16e-2, cross it by 1.19x and 1.24x, too thin a margin to claim)",
+       {"break_symmetry"}},
       {"v_l1_outside_apr_3d", "v_l1_outside", "d3_wide_apr_n32", CheckKind::below, 0.019, 0.0, st,
        "3D L1(v) outside the zone: measured 1.85e-2 with the defaults against the uniform coarse 1.90e-2 "
-       "(2.00e-2 with number-density h); bound: the coarse tube's value; an asymmetric split gives 2.22e-2, a "
-       "5% kernel-gradient error 3.05e-2",
-       {"apr_asymmetric_split", "kernel_norm", "break_symmetry"}},
+       "(2.00e-2 with number-density h); bound: the coarse tube's value; a 5% kernel-gradient error gives "
+       "3.00e-2 (an asymmetric split, 2.20e-2, crosses it by 1.16x, too thin a margin to claim)",
+       {"kernel_norm", "break_symmetry"}},
       {"energy_apr_3d", "energy_drift", "d3_wide_apr_n32", CheckKind::conservation_bound, 4e-4, 0.0, st,
        "3D APR total energy at t = 0.2: measured 9.9e-5 with the defaults, the uniform coarse tube's "
        "leapfrog error reaching 2.0e-4 during the run; bound twice that; an asymmetric split gives 5.9e-4, "

@@ -229,6 +229,7 @@ Measurement measure(const ParamSet& ps, const Simulation<D>& sim, int k) {
   m.metrics["rho_l1_over_amp" + suffix] = e.l1 / amp;
   m.metrics["rho_linf_over_amp" + suffix] = e.linf / amp;
   m.metrics["amplitude_ratio" + suffix] = mode.amplitude / amp;
+  m.metrics["amplitude_loss" + suffix] = 1.0 - mode.amplitude / amp;
   m.metrics["phase_error" + suffix] = std::abs(c_ratio - 1.0);
   m.metrics["phase_error_discrete" + suffix] = std::abs(c_ratio / ratio - 1.0);
   m.metrics["dispersion_ratio"] = ratio;
@@ -242,6 +243,7 @@ Measurement measure(const ParamSet& ps, const Simulation<D>& sim, int k) {
     m.metrics["transmission_raw" + suffix] = w.right.amplitude / amp;
     m.metrics["reflection" + suffix] = std::abs(w.left.coefficient() - rest.left.coefficient()) / amp;
     m.metrics["transmission" + suffix] = std::abs(w.right.coefficient() - rest.right.coefficient()) / amp;
+    m.metrics["transmission_loss" + suffix] = 1.0 - m.metrics["transmission" + suffix];
     m.metrics["noise_mode_over_amp" + suffix] = std::max(rest.left.amplitude, rest.right.amplitude) / amp;
   }
   if (apr_on(ps)) {
@@ -345,9 +347,10 @@ APRSPH_PROBLEM(sound_wave) {
        "phase speed against the semi-discrete grad-h SPH dispersion relation (reference/sph_dispersion): what is "
        "left is time-stepping and nonlinear error, measured 1.6e-4; a dropped grad-h term gives 1.3e-3",
        {"drop_grad_h", "kernel_norm", "break_symmetry"}},
-      {"amplitude_1d_n64", "amplitude_ratio", "d1_n64", CheckKind::above, 0.99, 0.0, st,
-       "with the Cullen & Dehnen switch a linear wave is barely damped: measured amplitude 0.9974 after one period; "
-       "constant alpha = 1 damps it to 0.914",
+      {"amplitude_loss_1d_n64", "amplitude_loss", "d1_n64", CheckKind::below, 0.01, 0.0, st,
+       "with the Cullen & Dehnen switch a linear wave is barely damped: amplitude lost after one period, "
+       "1 - A/A0, measured 2.6e-3; bound 0.01 (amplitude above 0.99); constant alpha = 1 loses 8.6e-2, an "
+       "asymmetric force 2.8e-2",
        {"no_viscosity_switch", "break_symmetry"}},
       {"momentum_1d_n64", "momentum_drift", "d1_n64", CheckKind::conservation_bound, 1e-14, 0.0, st,
        "antisymmetric pair forces conserve momentum to round-off: measured 1.2e-17 of sum m(|v|+c); the bound "
@@ -366,32 +369,37 @@ APRSPH_PROBLEM(sound_wave) {
        "phase speed in the invariants) is damping and nonlinear residue: measured 2.5e-4 (3.0e-4 after five "
        "periods; 1.2e-3 with the continuum c); bound 4x; a 5% kernel-gradient error gives 6.1e-3",
        {"kernel_norm", "break_symmetry"}},
-      {"reflection_apr_1d_l1", "reflection", "d1_n64_apr_l1", CheckKind::below, 4.8e-3, 0.0, st,
+      {"reflection_apr_1d_l1", "reflection", "d1_n64_apr_l1", CheckKind::near_baseline, 0.25, 3.669e-3, st,
        "left-going fundamental after one period over the amplitude sent, APR noise subtracted (twin at "
        "rest): measured 3.67e-3 with the defaults (5.10e-3 with separation-only relaxation at gradient limit "
        "0.1, 7.8e-3 with a translation that followed the wave's own gradient, 4.27e-4 with number-density h: "
        "the h ramp and the children's viscosity trade reflection for the 5.7x smaller blip), 15x the uniform "
-       "floor 2.5e-4 and within the issue's 1%; bound 1.31x (deterministic run); an asymmetric split gives "
-       "5.23e-3, an asymmetric force 8.8e-2, translating the pairs along the wave's own gradient too 5.19e-3 "
-       "(a 5% kernel-gradient error, 4.45e-3, and constant alpha stay below the bound, so neither is "
-       "claimed)",
+       "floor 2.5e-4 and within the issue's 1%; a regression gate within 25% of 3.669e-3 (deterministic run; "
+       "both ways, so an improvement is reviewed too); an asymmetric split gives 5.23e-3, an asymmetric force "
+       "8.8e-2, translating the pairs along the wave's own gradient too 5.19e-3 (a 5% kernel-gradient error, "
+       "4.45e-3, stays within it, so it is not claimed)",
        {"apr_asymmetric_split", "break_symmetry", "apr_relax_no_reference"}},
-      {"transmission_apr_1d_l1", "transmission", "d1_n64_apr_l1", CheckKind::above, 0.985, 0.0, st,
-       "right-going fundamental after two crossings: measured 0.9920 (uniform lattice 0.9976: the children "
-       "start at alpha_max and the zone's noise raises the switch); bound 0.7% below; constant alpha = 1 "
-       "gives 0.935",
+      {"transmission_loss_apr_1d_l1", "transmission_loss", "d1_n64_apr_l1", CheckKind::below, 0.015, 0.0, st,
+       "right-going fundamental lost after two crossings, 1 - T: measured 7.3e-3 (uniform lattice 2.4e-3: the "
+       "children start at alpha_max and the zone's noise raises the switch); bound 0.015 (T above 0.985); "
+       "constant alpha = 1 loses 6.6e-2",
        {"no_viscosity_switch"}},
       {"blip_max_apr_1d_l1", "blip_max", "d1_n64_apr_l1", CheckKind::below, 0.015, 0.0, st,
        "peak |drho/rho - analytic| within 2h of the boundaries over every step: measured 1.16%, the static "
        "box's value (1.16%) unchanged by the 1e-4 wave; 1.76% with separation-only relaxation, 6.56% with "
        "number-density h; the issue's 1% is not met in 1D; bound 1.3x as there; an asymmetric split gives "
-       "16.2%, an asymmetric force 1.70%",
-       {"apr_asymmetric_split", "break_symmetry"}},
+       "16.2% (an asymmetric force, 1.70%, is too close to the bound to claim; momentum catches it)",
+       {"apr_asymmetric_split"}},
       {"momentum_apr_1d_l1", "momentum_drift", "d1_n64_apr_l1", CheckKind::conservation_bound, 1e-14, 0.0, st,
        "splits keep each parent's momentum and the pair forces stay antisymmetric across levels: measured "
        "1.0e-17 of sum m(|v|+c); bound 1000x accumulation as for the uniform run; an asymmetric force gives "
        "1.0e-7 (before the pairs' translation it made this run fail, negative u at t = 0.45)",
        {"break_symmetry"}},
+      invariant_check("h_rho", "d1_n64", st,
+                      "rho h = m h_fact and the kernel sum at h equal to rho within the h-rho iteration's stopping "
+                      "bound (8 d h_tolerance = 8e-10 here), every particle every 10 steps: 0 violations; a density "
+                      "sum without the particle's own W(0) is 55% off (the sum with it over the solver's)",
+                      {"density_no_self"}),
   };
   return p;
 }
