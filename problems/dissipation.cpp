@@ -90,7 +90,7 @@ void measure_wave(const ParamSet& ps, const Simulation<D>& sim, const Dissipatio
   const Scene scene = make_scene(ps);
   double h = 0.0, c = 0.0;
   const auto& p = sim.particles;
-  for (std::size_t i = 0; i < p.size(); ++i) h += p.h[i], c += sim.hydro.eos.sound_speed(p.rho[i], p.u[i]);
+  for (std::size_t i = 0; i < p.size(); ++i) h += p.h[i], c += particle_sound_speed(sim.hydro.eos, p, i, p.u[i]);
   h /= static_cast<double>(p.size());
   c /= static_cast<double>(p.size());
   const double k = 2.0 * M_PI / sim.box.length(0);

@@ -44,7 +44,7 @@ Vec<D> frame_velocity(const ParamSet& ps, const Simulation<D>& rest, double* c_r
     throw InputError("parameter 'diagonal' must hold one '+' or '-' per axis, got '" + signs + "'");
   double c = 0.0;
   for (std::size_t i = 0; i < rest.particles.size(); ++i)
-    c = std::max(c, rest.hydro.eos.sound_speed(rest.particles.rho[i], rest.particles.u[i]));
+    c = std::max(c, particle_sound_speed(rest.hydro.eos, rest.particles, i, rest.particles.u[i]));
   Vec<D> d;
   for (int k = 0; k < D; ++k) d[k] = (signs[k] == '-' ? -1.0 : 1.0) * rest.box.length(k);
   *c_ref = c;

@@ -83,7 +83,7 @@ std::vector<double> conduction_rates(const ParticleSet<D>& p, const Box<D>& box,
   const reference::Kernel k = reference::Kernel::from_name(kernel, D);
   const std::size_t n = p.size();
   std::vector<double> du(n, 0.0), pres(n);
-  for (std::size_t i = 0; i < n; ++i) pres[i] = eos.pressure(p.rho[i], p.u[i]);
+  for (std::size_t i = 0; i < n; ++i) pres[i] = particle_pressure(eos, p, i, p.u[i]);
   for (std::size_t i = 0; i < n; ++i) {
     if (p.fixed[i]) continue;
     for (std::size_t j = 0; j < n; ++j) {
