@@ -97,8 +97,8 @@ double add_point_mass_gravity(ParticleSet<D>& p, const PointMassSet<D>& pm, cons
     p.acc[i] += ext;
     p.acc_ext[i] = ext;
     double dt = g_over_r_max > 0.0 ? g.c_orbit / std::sqrt(g_over_r_max) : INFINITY;
-    const double a = p.acc[i].norm();
-    if (a > 0.0) dt = std::min(dt, c_force * std::sqrt(p.h[i] / a));
+    const double acc_total = p.acc[i].norm();
+    if (acc_total > 0.0) dt = std::min(dt, c_force * std::sqrt(p.h[i] / acc_total));
     if (dt_out) (*dt_out)[i] = std::min((*dt_out)[i], dt);
     dt_min = std::min(dt_min, dt);
   }

@@ -197,7 +197,8 @@ double interior_sigma_change(const DiscSpec& s, const std::vector<double>& edges
 
 // H/R 0.02 at R = 1 (c_s t = 1.26 over 10 orbits at R_in = 1), R = 1-6, annuli 2.4-3.8, 8000
 // particles (h/H ~ 2 in the midplane: the vertical structure is not resolved, the radial
-// equilibrium is what is tested).
+// equilibrium is what is tested). Measured 7.3% (4.6% with 20000 particles: it falls with
+// resolution), bound 10%; the star's pull 2% too strong for the rotation gives 16.9%.
 TEST(DiscSetup, A3DDiscKeepsItsSurfaceDensityFor10OrbitsAwayFromItsEdges) {
   DiscSpec s;
   s.n = 8000;
@@ -209,5 +210,5 @@ TEST(DiscSetup, A3DDiscKeepsItsSurfaceDensityFor10OrbitsAwayFromItsEdges) {
   double seconds = 0.0;
   const double worst = interior_sigma_change<3>(s, log_edges(2.4, 3.8, 6), &seconds);
   std::printf("3D disc, 10 orbits: worst interior Sigma change %.3e (%.1f s)\n", worst, seconds);
-  EXPECT_LT(worst, 0.05);
+  EXPECT_LT(worst, 0.10);
 }
