@@ -179,6 +179,34 @@ TEST(AprRegion, CentreOfMassAcrossPeriodicEdge) {
   EXPECT_LT(std::min(c, 1.0 - c), 1e-12);  // the clump's centre is at the edge, not at 0.5
 }
 
+// Zones about point masses: one follows the star with the given ID as it moves, one the point
+// masses' centre of mass (a binary's); a vanished ID leaves the zone where it was last seen.
+TEST(AprRegion, FollowsAPointMassAndTheirCentreOfMass) {
+  Box<2> box;
+  ParticleSet<2> p;
+  PointMassSet<2> pm;
+  PointMassSpec<2> s;
+  s.mass = 0.75;
+  s.pos = Vec<2>(-0.25, 0.0);
+  pm.add(s, 7);
+  s.mass = 0.25;
+  s.pos = Vec<2>(0.75, 0.0);
+  pm.add(s, 8);
+  auto star = region<2>(Vec<2>::Zero(), 0.1, 0.1, 1);
+  star.kind = RegionKind::track_point_mass;
+  star.particle_id = 8;
+  auto com = region<2>(Vec<2>(3.0, 3.0), 0.5, 0.1, 1);
+  com.kind = RegionKind::point_mass_com;
+  EXPECT_EQ(star.update_centre(p, box, 0.0, &pm), Vec<2>(0.75, 0.0));
+  EXPECT_LT(com.update_centre(p, box, 0.0, &pm).norm(), 1e-16);
+  pm.pos[1] = Vec<2>(0.0, 0.75);  // the planet moves on
+  pm.pos[0] = Vec<2>(0.0, -0.25);
+  EXPECT_EQ(star.update_centre(p, box, 1.0, &pm), Vec<2>(0.0, 0.75));
+  EXPECT_LT(com.update_centre(p, box, 1.0, &pm).norm(), 1e-16);
+  pm.id[1] = 9;  // accreted or removed: the zone stays where it was
+  EXPECT_EQ(star.update_centre(p, box, 2.0, &pm), Vec<2>(0.0, 0.75));
+}
+
 TEST(AprConfig, ValidationNamesTheBadField) {
   auto expect_field = [&](AprConfig<3> cfg, const std::string& field) {
     try {
