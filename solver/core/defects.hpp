@@ -19,7 +19,7 @@ struct InjectedDefects {
   bool wrap_x_length = false;      // Box::wrap shifts by the x length on every axis
   bool limiter_slack = false;      // the timestep limiter lets neighbours differ by one bin more than it states
   bool neighbour_opening = false;  // symmetric tree queries open nodes by the query's own h, not max(h_i, h_j)
-  double viscosity_factor = 1.0;   // viscosity_half: the linear viscosity alpha c enters at half strength
+  double viscosity_factor = 1.0;   // viscosity_half: the linear viscosity alpha c (standard and disc) and the physical nu enter at half strength
   bool signal_speed_gamma = false; // the viscosity's signal speed uses c sqrt(gamma - 1) instead of c
   double conductivity_factor = 1.0;  // conductivity_double: alpha_u enters twice
   bool switch_source_sign = false; // the switch's source A = max(+d(div v)/dt, 0): it fires in expansions, not ahead of shocks

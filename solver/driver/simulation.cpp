@@ -110,7 +110,7 @@ void Simulation<D>::viscosity_stage(const std::vector<int>& active) {
   timed("viscosity", [&] {
     auto& p = particles;
     compute_velocity_gradient(p, tree_, hydro, vel_pred_, active);
-    nu_.assign(p.size(), hydro.nu);
+    nu_.assign(p.size(), hydro.nu * defects.viscosity_factor);
     if (hydro.shear_viscosity == SV::alpha_disc) {
       // nu = alpha_SS c_s H = alpha_SS c_s^2 / Omega_K, Omega_K^2 = M / R^3 about the point masses'
       // centre of mass (cylindrical R in 3D).
@@ -122,7 +122,7 @@ void Simulation<D>::viscosity_stage(const std::vector<int>& active) {
         double r2 = d[0] * d[0];
         if constexpr (D >= 2) r2 += d[1] * d[1];
         const double cs = particle_sound_speed(hydro.eos, p, i, u_pred_[i]);
-        nu_[i] = hydro.alpha_ss * cs * cs * std::sqrt(r2 * std::sqrt(r2) / m);
+        nu_[i] = defects.viscosity_factor * hydro.alpha_ss * cs * cs * std::sqrt(r2 * std::sqrt(r2) / m);
       }
     }
   });

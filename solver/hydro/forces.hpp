@@ -97,7 +97,7 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
         }
         const double h_i = p.h[i];
         const double P_i = pres[i], c_i = cs[i], pro_i = pro[i], orho_i = orho[i];
-        const double alpha_i = p.alpha[i], avc_i = avc[i];
+        const double avc_i = avc[i];
         const double hi_inv = 1.0 / h_i;
         const double gnorm_i = K::norm() * K::ipow(hi_inv) * hi_inv * norm_factor;
         Vec<D> acc = Vec<D>::Zero();
@@ -129,8 +129,8 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
           if (disc) {
             // Disc viscosity (HydroConfig::disc_viscosity): receding pairs too, times h_a / r.
             const double bv = vdotr < 0.0 ? beta * vdotr : 0.0;
-            const double qi = -0.5 * (alpha_i * c_i - bv) * h_i * rinv * vdotr * orho_i;
-            const double qj = -0.5 * (p.alpha[j] * c_j - bv) * p.h[j] * rinv * vdotr * orho[j];
+            const double qi = -0.5 * (avc_i - bv) * h_i * rinv * vdotr * orho_i;
+            const double qj = -0.5 * (avc[j] - bv) * p.h[j] * rinv * vdotr * orho[j];
             g += qi * dwi + qj * dwj;
             du += qi * vdotr * dwi;
           } else if (vdotr < 0.0) {
