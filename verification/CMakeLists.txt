@@ -9,6 +9,7 @@ add_library(aprsph_verification STATIC
   runner/interrupt.cpp
   runner/invariants.cpp
   runner/isolated.cpp
+  runner/param_units.cpp
   runner/prove_checks.cpp
   runner/python.cpp
   runner/resume.cpp
@@ -193,7 +194,7 @@ if(APRSPH_BUILD_TESTS)
   # after the dimension is applied; --dry-run prints the size and length of a run and writes nothing.
   set(expect_out ${PROJECT_SOURCE_DIR}/ci/expect_output)
   set(ok_cases
-    "params_table|^key +value +type +allowed +meaning@@^nx +128 +integer +in \\[8, 1048576\\] +particles across@@^kernel +quintic +string +one of cubic, quintic@@^limiter_factor +4 +real +in \\[2, 16\\], a power of two|params,sod_shock"
+    "params_table|^key +value +type +unit +allowed +meaning@@^nx +128 +integer +particles +in \\[8, 1048576\\] +particles across@@^kernel +quintic +string +- +one of cubic, quintic@@^limiter_factor +4 +real +1 +in \\[2, 16\\], a power of two@@^t_end +0.2 +real +time +>= 0|params,sod_shock"
     "params_set|^dim\\* +3 +integer@@^sod_shock, dim 3|params,sod_shock,--set,dim=3"
     "params_dimension_default|^nx +[0-9]+ +integer|params,apr_static_box,--set,dim=3"
     "dry_run|particles +[0-9]+ at t = 0@@memory +[0-9.]+ [KM]iB@@first timestep +[0-9.e-]+@@expected steps +~[0-9]+@@particle updates|run,sod_shock,--dry-run,--out,${cli_out}/dry_run"
@@ -226,4 +227,20 @@ if(APRSPH_BUILD_TESTS)
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/report)
   set_tests_properties(report.pytest PROPERTIES LABELS "unit;report"
     ENVIRONMENT "APRSPH_REFERENCE=$<TARGET_FILE:aprsph-reference>")
+
+  # Every smoke report opened in headless Chromium (Debian's chromium, installed by ci/setup): fails if an
+  # image does not load, a link points at no anchor or file of the report, or the console logs an error;
+  # each report folder keeps report_screenshot.png. The smoke verifications are its fixtures.
+  set(browser_dirs "")
+  set(browser_fixtures "")
+  foreach(stem ${problem_stems})
+    set_tests_properties(verify.${stem}.smoke PROPERTIES FIXTURES_SETUP report_${stem})
+    list(APPEND browser_dirs ${PROJECT_BINARY_DIR}/verify/smoke/${stem})
+    list(APPEND browser_fixtures report_${stem})
+  endforeach()
+  add_test(NAME report.browser
+    COMMAND ${APRSPH_PYTHON} -m aprsph_report.browser ${browser_dirs}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/report)
+  set_tests_properties(report.browser PROPERTIES LABELS "report;browser"
+    FIXTURES_REQUIRED "${browser_fixtures}")
 endif()

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <vector>
 
+#include "verification/runner/param_units.hpp"
 #include "verification/runner/size_check.hpp"
 
 namespace aprsph::verification {
@@ -28,27 +29,23 @@ std::string figure(double x) {
 }  // namespace
 
 std::string params_table(const ParamSet& params) {
-  struct Row {
-    std::string key, value, type, allowed, help;
-  };
-  std::vector<Row> rows{{"key", "value", "type", "allowed", "meaning"}};
-  for (const auto& [name, s] : params.specs())
+  // Columns: key, value, type, unit, allowed, meaning (the last one unpadded).
+  std::vector<std::vector<std::string>> rows{{"key", "value", "type", "unit", "allowed", "meaning"}};
+  for (const auto& [name, s] : params.specs()) {
+    const std::string unit = param_unit(name);
     rows.push_back({name + (s.set_by_user ? "*" : ""), short_value(s.value), ParamSet::type_label(s.value),
-                    s.constraint.describe(), s.help});
-  std::size_t w[4] = {0, 0, 0, 0};
-  for (const Row& r : rows) {
-    w[0] = std::max(w[0], r.key.size());
-    w[1] = std::max(w[1], r.value.size());
-    w[2] = std::max(w[2], r.type.size());
-    w[3] = std::max(w[3], r.allowed.size());
+                    unit.empty() ? "?" : unit, s.constraint.describe(), s.help});
   }
+  std::vector<std::size_t> width(rows[0].size() - 1, 0);
+  for (const auto& r : rows)
+    for (std::size_t c = 0; c < width.size(); ++c) width[c] = std::max(width[c], r[c].size());
   std::ostringstream os;
-  for (const Row& r : rows) {
-    os << r.key << std::string(w[0] + 2 - r.key.size(), ' ') << r.value << std::string(w[1] + 2 - r.value.size(), ' ')
-       << r.type << std::string(w[2] + 2 - r.type.size(), ' ') << r.allowed
-       << std::string(w[3] + 2 - r.allowed.size(), ' ') << r.help << '\n';
+  for (const auto& r : rows) {
+    for (std::size_t c = 0; c < width.size(); ++c) os << r[c] << std::string(width[c] + 2 - r[c].size(), ' ');
+    os << r.back() << '\n';
   }
-  os << "(* set by --set or --config; lengths, times and masses are in the problem's code units)\n";
+  os << "(* set by --set or --config. Units are the problem's code units (G = 1 where gravity acts): a "
+        "dimension, a scale the value is measured in, 1 for a pure number, - for a choice, flag or name)\n";
   return os.str();
 }
 

@@ -9,6 +9,7 @@
 
 #include "solver/core/error.hpp"
 #include "verification/registry.hpp"
+#include "verification/runner/param_units.hpp"
 #include "verification/runner/run_loop.hpp"
 
 using namespace aprsph;
@@ -114,4 +115,18 @@ TEST(DeclaredParams, TheBoundsThemselvesPass) {
       }
     }
   }
+}
+
+// `aprsph params` shows every key's unit from one table; a key a problem declares without an entry
+// there would show "?", so a new parameter cannot land without its unit.
+TEST(DeclaredParams, EveryParameterHasAUnit) {
+  long checked = 0;
+  for (const auto& problem : all_problems()) {
+    const ParamSet declared = problem_params(problem);
+    for (const auto& [key, spec] : declared.specs()) {
+      EXPECT_FALSE(param_unit(key).empty()) << problem.name << ": '" << key << "' has no entry in param_units.cpp";
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 500);
 }
