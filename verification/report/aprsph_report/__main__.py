@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 from . import document, html, markdown
+from .figure import write_text
 from .load import LoadError, load_report
 from .plots import Figures, make_plots
 from .recheck import ABSOLUTE_TOLERANCE, RELATIVE_TOLERANCE, describe, disagreements, recheck_report, to_json
@@ -27,10 +28,10 @@ def parse_args(argv):
 def write_outputs(report, rows, figures, args):
     out = report.out_dir
     blocks = document.build(report, rows, figures)
-    (out / "report.md").write_text(markdown.render(blocks), encoding="utf-8")
-    (out / "report.html").write_text(html.render(blocks), encoding="utf-8")
+    write_text(out / "report.md", markdown.render(blocks))
+    write_text(out / "report.html", html.render(blocks))
     summary = to_json(rows, args.tolerance, args.absolute_tolerance)
-    (out / "recheck.json").write_text(json.dumps(summary, indent=1) + "\n", encoding="utf-8")
+    write_text(out / "recheck.json", json.dumps(summary, indent=1) + "\n")
 
 
 def outcome(rows, out):

@@ -1,7 +1,10 @@
 """Build the report's content once as a list of blocks that markdown.py and html.py both render."""
 
 import math
-from dataclasses import dataclass
+import os
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
 
 from .accretion import COST_HEADERS, ENSEMBLE_HEADERS, accretion_tables
 from .recheck import disagreements, fit_order
@@ -20,10 +23,19 @@ FLAGGED = ("FAIL", "DISAGREE")
 
 @dataclass
 class Heading:
-    """A section title; level 1 is the page title."""
+    """A section title; level 1 is the page title. With an anchor, links can point at it (#anchor)."""
 
     level: int
     text: str
+    anchor: str = ""
+
+
+@dataclass
+class Links:
+    """A line of links: a leading text and (label, href) pairs, href relative to OUT or '#anchor'."""
+
+    text: str
+    links: list = field(default_factory=list)
 
 
 @dataclass
@@ -47,6 +59,26 @@ class Image:
 
     caption: str
     path: str
+
+
+def anchor(*parts):
+    """An HTML id from names: lower case, runs of anything but letters, digits, '_' and '-' as one '-'."""
+    return re.sub(r"[^a-z0-9_-]+", "-", "-".join(parts).lower()).strip("-")
+
+
+# A run's files the report links to, when the run wrote them.
+RUN_FILES = ("result.json", "params.toml", "log.txt", "conservation.csv")
+
+
+def run_links(run, out_dir):
+    """Links to the run's own files and its final snapshot, relative to the report's directory."""
+    if out_dir is None:
+        return None
+    paths = [run.dir / name for name in RUN_FILES]
+    if run.final_snapshot:
+        paths.append(run.final_snapshot)
+    links = [(p.name, Path(os.path.relpath(p, out_dir)).as_posix()) for p in paths if p.is_file()]
+    return Links("Files:", links) if links else None
 
 
 def fmt(value, digits=6):
@@ -137,10 +169,14 @@ def convergence_row(entry):
             fmt(entry.get("order_sigma"), 3), fmt(order, 4), fmt(sigma, 3))
 
 
-def run_blocks(run, figures):
-    """Heading, metrics table and figures of one run."""
+def run_blocks(run, figures, out_dir=None):
+    """Heading, metrics table, links to the run's files and figures of one run."""
     facts = f"variant {run.variant}, resolution {fmt(run.resolution)}, {fmt(run.data.get('n_particles'))} particles"
-    blocks = [Heading(4, f"Run {run.label}"), Para(f"{facts}; status {run.status}; directory `{run.data.get('dir', run.dir)}`.")]
+    blocks = [Heading(4, f"Run {run.label}", anchor("run", run.problem, run.label)),
+              Para(f"{facts}; status {run.status}; directory `{run.data.get('dir', run.dir)}`.")]
+    links = run_links(run, out_dir)
+    if links:
+        blocks.append(links)
     if run.data.get("error"):
         blocks.append(Para(f"Error: {run.data['error']}"))
     blocks.append(Table(("metric", "value"), [(k, fmt(v, 8)) for k, v in run.metrics.items()]))
@@ -190,9 +226,10 @@ def accretion_blocks(problem):
     return blocks
 
 
-def problem_blocks(problem, figures, margins=()):
+def problem_blocks(problem, figures, margins=(), out_dir=None):
     """The section of one problem: summary, figures, checks, convergence and runs."""
-    blocks = [Heading(2, f"{problem.name} — {verdict(problem.passed)}"), Para(problem.summary or "")]
+    blocks = [Heading(2, f"{problem.name} — {verdict(problem.passed)}", anchor("problem", problem.name)),
+              Para(problem.summary or "")]
     blocks += [Image(caption, path) for caption, path in figures.problems.get(problem.name, [])]
     blocks += [Heading(3, "Checks"), Table(CHECK_HEADERS, check_rows([problem], margins))]
     if problem.convergence:
@@ -203,8 +240,10 @@ def problem_blocks(problem, figures, margins=()):
     if remedies:
         blocks += [Heading(3, "Remedies compared"), remedies]
     blocks.append(Heading(3, "Runs"))
+    if problem.runs:
+        blocks.append(Links("Runs:", [(r.label, "#" + anchor("run", problem.name, r.label)) for r in problem.runs]))
     for run in problem.runs:
-        blocks += run_blocks(run, figures.runs.get((problem.name, run.label), []))
+        blocks += run_blocks(run, figures.runs.get((problem.name, run.label), []), out_dir)
     return blocks
 
 
@@ -220,7 +259,9 @@ def overview(report, rows):
 
 def build(report, rows, figures):
     """All blocks of the report, in order."""
+    contents = [(f"{p.name} ({verdict(p.passed)})", "#" + anchor("problem", p.name)) for p in report.problems]
     blocks = [Heading(1, "aprsph verification report"), overview(report, rows),
+              Links("Problems:", contents),
               Heading(2, "Meta"), meta_table(report.meta),
               Heading(2, "Summary of checks"), Table(CHECK_HEADERS, check_rows(report.problems, report.margins))]
     blocks += margin_blocks(report.margins)
@@ -229,5 +270,5 @@ def build(report, rows, figures):
     if figures.skipped:
         blocks += [Heading(2, "Figures not drawn"), Table(("reason",), [(s,) for s in figures.skipped])]
     for problem in report.problems:
-        blocks += problem_blocks(problem, figures, report.margins)
+        blocks += problem_blocks(problem, figures, report.margins, report.out_dir)
     return blocks

@@ -1,6 +1,6 @@
 """Render the report blocks as GitHub-flavoured Markdown (report.md)."""
 
-from .document import FLAGGED, Heading, Image, Para, Table
+from .document import FLAGGED, Heading, Image, Links, Para, Table
 
 
 def cell(text):
@@ -21,6 +21,10 @@ def render_block(block):
         return "#" * block.level + " " + block.text
     if isinstance(block, Para):
         return block.text
+    if isinstance(block, Links):
+        # Markdown viewers make their own heading ids, so only links to files are kept as links.
+        return block.text + " " + ", ".join(f"[{label}]({target})" if not target.startswith("#") else label
+                                            for label, target in block.links)
     if isinstance(block, Table):
         return table(block) if block.rows else "_(none)_"
     if isinstance(block, Image):

@@ -1,5 +1,5 @@
 """Matplotlib (Agg) figures: convergence, error against run time, density across zones, conservation ledgers,
-and the disc figures of runs with point masses (disc_plots.py)."""
+the disc figures of runs with point masses (disc_plots.py) and each other run's final snapshot (render.py)."""
 
 import math
 import re
@@ -13,8 +13,10 @@ from .figure import plt
 from .figure import save as _save
 from .load import LoadError, load_apr_ledger, load_conservation, load_snapshot
 from .recheck import fit_order
+from .render import render
 
 FLOOR = 1e-18
+SNAPSHOT_PIXELS = 128  # the report's snapshot pictures: enough to see a zone, cheap for every run
 REFERENCE_OFFSET = 0.5  # the fitted-slope line is drawn below the data so both stay visible
 
 
@@ -242,5 +244,21 @@ def _run_figures(report, run, plot_dir, skipped):
                         _relative(report, path)))
     except LoadError as err:
         skipped.append(str(err))
-    out += [(caption, _relative(report, path)) for caption, path in disc_figures(run, plot_dir, stem, skipped)]
+    discs = disc_figures(run, plot_dir, stem, skipped)
+    out += [(caption, _relative(report, path)) for caption, path in discs]
+    if not discs and run.final_snapshot:
+        out += _snapshot_picture(report, run, plot_dir / f"{stem}_snapshot.png", skipped)
     return out
+
+
+def _snapshot_picture(report, run, path, skipped):
+    """The final snapshot as `aprsph render` draws it (density; a slice through a 3D run's middle;
+    particles by refinement level beside it where APR refined any)."""
+    try:
+        render(run.final_snapshot, path, pixels=SNAPSHOT_PIXELS)
+    except (LoadError, ValueError) as err:
+        reason = str(err) if isinstance(err, LoadError) else f"{run.final_snapshot}: {err}"
+        if reason not in skipped:  # a snapshot the profile could not read is listed once
+            skipped.append(reason)
+        return []
+    return [("final snapshot, drawn by `aprsph render`", _relative(report, path))]

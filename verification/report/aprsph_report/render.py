@@ -135,9 +135,7 @@ def interpolate(snap, field, mode, z, pixels):
 
 def render(path, out, field="density", mode="slice", z=None, pixels=PIXELS):
     """Writes the PNG of one snapshot; returns a one-line description."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from .figure import plt, save  # matplotlib only when a picture is drawn
 
     snap = load_snapshot(path)
     lev = levels(snap)
@@ -148,7 +146,7 @@ def render(path, out, field="density", mode="slice", z=None, pixels=PIXELS):
         fig, ax = plt.subplots(figsize=(6.4, 4.8))
         colour = lev if lev is not None else None
         if snap.dim == 1:
-            art = ax.scatter(pos[:, 0], value, c=colour, s=6, cmap="viridis")
+            art = ax.scatter(pos[:, 0], value, s=6, **({} if colour is None else {"c": colour, "cmap": "viridis"}))
             ax.set_xlabel("x")
             ax.set_ylabel({"density": "density", "velocity": "|v|", "level": "refinement level"}[field])
         else:
@@ -178,10 +176,7 @@ def render(path, out, field="density", mode="slice", z=None, pixels=PIXELS):
             fig.colorbar(art, ax=side, label="refinement level")
         what = f"{snap.dim}D {label}, {grid.shape[0]}x{grid.shape[1]} pixels, range {grid.min():.4g} to {grid.max():.4g}"
     fig.suptitle(title)
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=100)
-    plt.close(fig)
+    out = save(fig, out, tight=False)
     return f"wrote {out}: {what} ({snap.n} particles)"
 
 

@@ -2,8 +2,10 @@
 
 import json
 import subprocess
+import re
 import sys
 from pathlib import Path
+from urllib.parse import unquote
 
 import pytest
 
@@ -55,6 +57,21 @@ def test_html_has_tables_and_relative_images(rendered):
     assert "APR within 1.5x of fine &lt;b&gt;" in text
     for src in ("plots/blob_apr_n24_profile.png", "plots/sound_wave_convergence.png"):
         assert (catalogue / src).is_file()
+
+
+def test_html_links_reach_a_section_or_a_file(rendered):
+    """The contents line links each problem's section, each run heading is linked from its problem, and
+    every file link names a file of the report's folder (the browser check opens them for real)."""
+    catalogue = rendered[0]
+    text = (catalogue / "report.html").read_text()
+    ids = set(re.findall(r' id="([^"]+)"', text))
+    hrefs = re.findall(r'<a href="([^"]+)"', text)
+    assert {"#problem-sound_wave", "#problem-blob", "#run-blob-apr_n24"} <= set(hrefs)
+    files = [h for h in hrefs if not h.startswith("#")]
+    assert "blob/apr_n24/result.json" in files
+    assert all(h[1:] in ids for h in hrefs if h.startswith("#"))
+    assert all((catalogue / unquote(h)).is_file() for h in files)
+    assert "plots/blob_apr_n24_snapshot.png" in text and (catalogue / "plots/blob_apr_n24_snapshot.png").is_file()
 
 
 def test_no_plots(catalogue, capsys):
