@@ -130,6 +130,7 @@ if(APRSPH_BUILD_TESTS)
     "jobs_negative|--jobs: Value -2 not in range 1 to 256|verify,--jobs,-2,--only,sod_shock"
     "unknown_only|unknown problem 'nope'|verify,--only,nope"
     "bad_tier|--tier: .*medium|verify,--tier,medium"
+    "runs_no_match|--runs matches no run of the smoke tier|verify,--only,sod_shock,--runs,zzz*"
     # Without --out (a fourth field): bench takes none, and --resume writes into DIR itself.
     "bench_bad_n|--n: Value -5 not in range|bench,--n,-5|no-out"
     "bench_bad_kernel|--kernel: .*gauss|bench,--kernel,gauss|no-out"
@@ -200,7 +201,8 @@ if(APRSPH_BUILD_TESTS)
     "dry_run|particles +[0-9]+ at t = 0@@memory +[0-9.]+ [KM]iB@@first timestep +[0-9.e-]+@@expected steps +~[0-9]+@@particle updates|run,sod_shock,--dry-run,--out,${cli_out}/dry_run"
     "compare_results|^  nx +64 +128@@^rho_l1 +0.004 +0.002 +0.5@@^steps +100 +200 +2@@^wall_seconds +2 +2 +1|compare,${cli_out}/result_a.json,${cli_out}/result_b.json"
     "compare_reports|^sod_shock/rho_l1 +0.004 +0.04 +10 +pass -> FAIL@@^sod_shock/energy +1e-06 +2e-06 +2 +pass \\(value moved\\)@@^sod_shock/new_check .*only in B@@^4 checks: 1 changed verdict, 1 moved in value only, 1 in one report only|compare,${cli_out}/report_a.json,${cli_out}/report_b.json"
-    "dry_run_apr|at most [0-9.e+]+ with the APR zone refined@@for the finest APR level|run,apr_static_box,--set,dim=2,--dry-run")
+    "dry_run_apr|at most [0-9.e+]+ with the APR zone refined@@for the finest APR level|run,apr_static_box,--set,dim=2,--dry-run"
+    "verify_runs|^\\[1/1\\] sod_shock/d1_apr_n256 ok@@^PASS +sod_shock +rho_l1_zone_apr_1d@@^SKIPPED +sod_shock +rho_l1_1d_n512 +d1_n512 +\\(--runs left its run out\\)@@^SKIPPED +sod_shock +order_1d +\\(problem\\)|verify,--tier,smoke,--only,sod_shock,--runs,d1_apr_n256,--no-report,--out,${cli_out}/verify_runs")
   foreach(case ${ok_cases})
     string(REPLACE "|" ";" parts "${case}")
     list(GET parts 0 name)

@@ -209,6 +209,10 @@ int main(int argc, char** argv) {
   bool no_report = false, progress = false;
   verify->add_option("--tier", tier, "smoke, standard or full")->check(CLI::IsMember({"smoke", "standard", "full"}));
   verify->add_option("--only", only, "comma-separated problem names");
+  std::string run_patterns;
+  verify->add_option("--runs", run_patterns,
+                     "comma-separated shell patterns of run labels (d2_*,d3_apr): only those runs; checks of the "
+                     "others are skipped");
   verify->add_option("--out", vout, "output directory");
   verify->add_option("--jobs", jobs, "runs in parallel (threads are shared between them)")->check(CLI::Range(1, 256));
   verify->add_flag("--no-report", no_report, "skip the Python report");
@@ -272,6 +276,7 @@ int main(int argc, char** argv) {
       vo.tier = parse_tier(tier);
       vo.only = split_list(only);
       for (const auto& name : vo.only) find_problem(name);
+      vo.run_patterns = split_list(run_patterns);
       vo.out = vout;
       vo.jobs = jobs;
       vo.report = !no_report;

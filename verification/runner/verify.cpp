@@ -2,8 +2,10 @@
 #include "verification/runner/verify.hpp"
 
 #include <omp.h>
+#include <fnmatch.h>
 #include <sys/utsname.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -112,7 +114,7 @@ std::string invariant_failures(const json& result) {
 }
 
 json evaluate_problem(const Problem& p, Tier tier, const std::vector<Job*>& jobs, int& passed, int& failed,
-                      const std::string& defect, DefectTally& tally) {
+                      const std::string& defect, DefectTally& tally, bool runs_selected) {
   json runs = json::array();
   Metrics problem_metrics;
   json conv = json::array();
@@ -143,6 +145,14 @@ json evaluate_problem(const Problem& p, Tier tier, const std::vector<Job*>& jobs
   bool all = true;
   for (const auto& c : p.checks) {
     if (!applies(c, tier)) continue;
+    // With --runs, a check on a run left out, or on the whole problem when any run was, is skipped.
+    const bool ran = c.run.empty() ? jobs.size() == p.runs(tier).size()
+                                   : std::any_of(jobs.begin(), jobs.end(), [&](const Job* j) { return j->spec.label == c.run; });
+    if (runs_selected && !ran) {
+      std::printf("SKIPPED  %-16s %-34s %-20s (--runs left %s out)\n", p.name.c_str(), c.name.c_str(),
+                  c.run.empty() ? "(problem)" : c.run.c_str(), c.run.empty() ? "some of its runs" : "its run");
+      continue;
+    }
     double v = NAN;
     if (c.run.empty()) {
       if (problem_metrics.count(c.metric)) v = problem_metrics[c.metric];
@@ -209,8 +219,14 @@ int run_verify(const VerifyOptions& opt) {
     for (const auto& spec : p->runs(opt.tier)) {
       const auto wanted = opt.only_runs.find(p->name);
       if (wanted != opt.only_runs.end() && !wanted->second.count(spec.label)) continue;
+      if (!opt.run_patterns.empty() &&
+          std::none_of(opt.run_patterns.begin(), opt.run_patterns.end(),
+                       [&](const std::string& pat) { return fnmatch(pat.c_str(), spec.label.c_str(), 0) == 0; }))
+        continue;
       jobs.push_back(Job{p, spec, json()});
     }
+  if (jobs.empty() && !opt.run_patterns.empty())
+    throw InputError("--runs matches no run of the " + std::string(tier_name(opt.tier)) + " tier of the problems chosen");
   fs::create_directories(opt.out);
   const int n_jobs = std::max(1, opt.jobs);
   const int threads_total = omp_get_max_threads();
@@ -261,7 +277,7 @@ int run_verify(const VerifyOptions& opt) {
     for (auto& j : jobs)
       if (j.problem == p) mine.push_back(&j);
     if (mine.empty() && !opt.defect.empty()) continue;  // no check of this problem claims the defect
-    json pr = evaluate_problem(*p, opt.tier, mine, passed, failed, opt.defect, tally);
+    json pr = evaluate_problem(*p, opt.tier, mine, passed, failed, opt.defect, tally, !opt.run_patterns.empty());
     all = all && pr["pass"].get<bool>();
     out_problems.push_back(pr);
   }
@@ -271,7 +287,7 @@ int run_verify(const VerifyOptions& opt) {
                   {{"commit", build_commit()}, {"compiler", build_compiler()}, {"flags", build_flags()},
                    {"threads", threads_total}, {"jobs", n_jobs}, {"machine", machine_info()},
                    {"tier", tier_name(opt.tier)}, {"started", utc_now()}, {"wall_seconds", wall},
-                   {"injected_defect", opt.defect}}},
+                   {"injected_defect", opt.defect}, {"runs", opt.run_patterns}}},
                  {"pass", all},
                  {"problems", out_problems}};
   const fs::path path = fs::path(opt.out) / "report.json";

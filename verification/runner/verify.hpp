@@ -23,6 +23,9 @@ struct VerifyOptions {
   // Per problem, the only runs to execute (absent: all): a defect run needs only the runs its
   // claiming checks read.
   std::map<std::string, std::set<std::string>> only_runs;
+  // `--runs`: shell patterns of run labels (d2_*); empty means every run of the tier. A check that
+  // reads a run left out is skipped and said to be, not failed.
+  std::vector<std::string> run_patterns;
 };
 
 // Returns 0 only if every run finished and every check passed (and the report agreed).
