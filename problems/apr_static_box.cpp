@@ -149,9 +149,9 @@ APRSPH_PROBLEM(apr_static_box) {
        "the 1D box with individual timesteps (the problem's default): measured 1.16% as with global steps; "
        "the same bound as blip_max_d1; an asymmetric split gives 16.0%",
        {asym}},
-      {"momentum_its_d1", "momentum_drift", "d1_l1_refine_its", CheckKind::conservation_bound, 1e-11, 0.0, st,
+      {"momentum_its_d1", "momentum_drift_max", "d1_l1_refine_its", CheckKind::conservation_bound, 1e-11, 0.0, st,
        "individual timesteps do not conserve momentum to round-off (pair forces are kicked over different step "
-       "lengths): measured 8.7e-13 here, bound 11x, stated rather than round-off; an asymmetric split gives "
+       "lengths): largest over the run measured 1.28e-12 (7.1e-14 at the end), bound 7.8x, stated rather than round-off; an asymmetric split gives "
        "4.4e-4",
        {asym}},
       {"blip_rms_d1", "blip_rms", "d1_l1_refine", CheckKind::below, 0.0105, 0.0, st,
@@ -171,9 +171,9 @@ APRSPH_PROBLEM(apr_static_box) {
        "rms over the whole box; Phantom's tube at rest with Wendland C2 (sod_shock d3_rest_apr_n64) gives "
        "v_rms 1.64e-2 over the tube, 2.39e-2 in the zone",
        {asym}},
-      {"energy_d1", "energy_drift", "d1_l1_refine", CheckKind::conservation_bound, 3.5e-5, 0.0, st,
+      {"energy_d1", "energy_drift_max", "d1_l1_refine", CheckKind::conservation_bound, 3.5e-5, 0.0, st,
        "splits conserve kinetic + thermal exactly (ledger 0); what is left is leapfrog error of the relaxing "
-       "children: measured 2.64e-5 (bound 1.33x; 4.4e-5 with separation-only relaxation, 3.2e-5 with "
+       "children: largest over the run measured 2.64e-5, as at the end (bound 1.33x; 4.4e-5 with separation-only relaxation, 3.2e-5 with "
        "number-density h, 7.0e-5 with mass-based h alone); asymmetric split 8.0e-5",
        {asym}},
       invariant_check("mass", "d1_l1_refine", st,

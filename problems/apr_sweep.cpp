@@ -79,13 +79,13 @@ APRSPH_PROBLEM(apr_sweep) {
        {noheat}},
       {"ledger_energy_d2_m2", "ledger_energy", "d2_l1_m2", CheckKind::conservation_bound, 1e-13, 0.0, st,
        "2D: measured 1.2e-16; without the fix 1.4e-4", {noheat}},
-      {"energy_d1_m2", "energy_drift", "d1_l1_m2", CheckKind::conservation_bound, 1.2e-4, 0.0, st,
+      {"energy_d1_m2", "energy_drift_max", "d1_l1_m2", CheckKind::conservation_bound, 1.2e-4, 0.0, st,
        "total energy over the run (leapfrog error of the split children at Mach 2): measured 6.5e-5 (6.8e-4 "
        "with number-density h, 2.05e-3 with mass-based h alone); bound 1.83x; an asymmetric split gives "
        "4.9e-4 (the merge fix is below this drift; the ledger checks catch it)",
        {asym}},
-      {"energy_d1_l3_m2", "energy_drift", "d1_l3_m2", CheckKind::conservation_bound, 1.2e-3, 0.0, st,
-       "three levels at Mach 2 (children h/8 in 1D): measured 7.7e-4, bound 1.57x; it was 1.34 (unstable) "
+      {"energy_d1_l3_m2", "energy_drift_max", "d1_l3_m2", CheckKind::conservation_bound, 1.2e-3, 0.0, st,
+       "three levels at Mach 2 (children h/8 in 1D): largest over the run 7.6e-4, bound 1.57x; it was 1.34 (unstable) "
        "before new particles bounded the step by their own Courant time; an asymmetric split gives 2.2e-3",
        {asym}},
       {"v_noise_d1_m2", "v_noise", "d1_l1_m2", CheckKind::below, 0.0125, 0.0, st,
@@ -94,9 +94,9 @@ APRSPH_PROBLEM(apr_sweep) {
        "separation (0.54% at limit 0.1 with the translation; 0.97% without relaxation, 2.04% with "
        "number-density h, 8.2% with mass-based h alone); bound 1.32x; an asymmetric split gives 2.11%",
        {asym}},
-      {"momentum_d1_m01", "momentum_drift", "d1_l1_m01", CheckKind::conservation_bound, 1e-12, 0.0, st,
+      {"momentum_d1_m01", "momentum_drift_max", "d1_l1_m01", CheckKind::conservation_bound, 1e-12, 0.0, st,
        "issue target 1e-12 relative: measured 9.9e-17; an asymmetric pair force gives 1.4e-2", {sym}},
-      {"momentum_d2_m2", "momentum_drift", "d2_l1_m2", CheckKind::conservation_bound, 1e-12, 0.0, st,
+      {"momentum_d2_m2", "momentum_drift_max", "d2_l1_m2", CheckKind::conservation_bound, 1e-12, 0.0, st,
        "2D Mach 2: measured 1.1e-18; an asymmetric pair force gives 4.9e-4", {sym}},
       {"com_d1_m2", "com_drift", "d1_l1_m2", CheckKind::conservation_bound, 1e-10, 0.0, st,
        "zero momentum and symmetric children keep the centre of mass: measured 7e-15 spacings; asymmetric "

@@ -318,9 +318,9 @@ APRSPH_PROBLEM(circumbinary_disc) {
        "where it started leaves 708", {"apr_zone_frozen"}},
   };
   p.checks.push_back(
-      {"momentum_" + r, "momentum_drift", r, CheckKind::below, 2e-14, 0.0, smoke,
-       "total momentum of gas and sinks at the end against the start, over sum m (|v| + c_s): round-off with "
-       "splits, merges and accretion on global steps (measured 1.25e-15 over 114 merges), bound 16x; a merged "
+      {"momentum_" + r, "momentum_drift_max", r, CheckKind::below, 2e-14, 0.0, smoke,
+       "total momentum of gas and sinks against the start, largest over the run, over sum m (|v| + c_s): round-off with "
+       "splits, merges and accretion on global steps (measured 2.4e-15 over 114 merges, 1.25e-15 at the end), bound 8.4x; a merged "
        "particle keeping one sibling's pull of the stars instead of the pair's mean gives 4.3e-9, an asymmetric pressure "
        "force 1.3e-7, a sink keeping 0.999 of what it takes 5.1e-9",
        {"apr_merge_own_pull", "break_symmetry", "accretion_mass_leak"}});

@@ -153,21 +153,21 @@ APRSPH_PROBLEM(mixed_h_contact) {
   const std::vector<Tier> st{Tier::smoke, Tier::standard, Tier::full};
   const std::string open = "neighbour_opening", sym = "break_symmetry";
   p.checks = {
-      {"momentum_d2", "momentum_drift", "d2_n64", CheckKind::conservation_bound, 1e-14, 0.0, st,
-       "global steps and antisymmetric pair forces conserve momentum to round-off however h jumps: measured "
-       "1.9e-18 of sum m(|v| + c); bound 1e-14 as the other problems'; pairs missed at the edge of the larger "
+      {"momentum_d2", "momentum_drift_max", "d2_n64", CheckKind::conservation_bound, 1e-14, 0.0, st,
+       "global steps and antisymmetric pair forces conserve momentum to round-off however h jumps: largest over "
+       "the run 1.7e-17 of sum m(|v| + c) (1.9e-18 at the end); bound 1e-14 as the other problems'; pairs missed at the edge of the larger "
        "kernel give 4.6e-3, an asymmetric force 2.4e-14",
        {open, sym}},
-      {"momentum_d3", "momentum_drift", "d3_n32", CheckKind::conservation_bound, 1e-14, 0.0, st,
-       "3D, h jumping by 4: measured 1.9e-17; bound 1e-14; missed pairs give 3.9e-4 (an asymmetric force gives "
+      {"momentum_d3", "momentum_drift_max", "d3_n32", CheckKind::conservation_bound, 1e-14, 0.0, st,
+       "3D, h jumping by 4: largest over the run 2.5e-17; bound 1e-14; missed pairs give 3.9e-4 (an asymmetric force gives "
        "2.0e-17: the slab's mirror symmetry cancels it; energy and noise catch it)",
        {open}},
-      {"energy_d2", "energy_drift", "d2_n64", CheckKind::conservation_bound, 2.5e-4, 0.0, st,
-       "kinetic + thermal: the leapfrog error of the contact's velocity noise, measured 1.18e-4; bound 2.1x; "
+      {"energy_d2", "energy_drift_max", "d2_n64", CheckKind::conservation_bound, 2.5e-4, 0.0, st,
+       "kinetic + thermal: the leapfrog error of the contact's velocity noise, largest over the run 1.21e-4; bound 2.1x; "
        "missed pairs give 3.8e-3, an asymmetric force 0.60",
        {open, sym}},
-      {"energy_d3", "energy_drift", "d3_n32", CheckKind::conservation_bound, 9e-4, 0.0, st,
-       "3D: measured 4.36e-4; bound 2.1x; missed pairs give 4.9e-3, an asymmetric force 0.51", {open, sym}},
+      {"energy_d3", "energy_drift_max", "d3_n32", CheckKind::conservation_bound, 9e-4, 0.0, st,
+       "3D: largest over the run 5.0e-4 (4.36e-4 at the end); bound 1.8x; missed pairs give 4.9e-3, an asymmetric force 0.51", {open, sym}},
       {"v_noise_d2", "v_noise", "d2_n64", CheckKind::below, 0.125, 0.0, st,
        "peak rms speed over the light sound speed, every step: measured 0.103, the pressure blip of the "
        "smoothed density (60% at the end) pushing the contact (Price 2008); standard SPH's known failing at "

@@ -305,9 +305,9 @@ APRSPH_PROBLEM(planet_disc) {
        {"apr_zone_frozen"}},
   };
   p.checks.push_back(
-      {"momentum_" + r, "momentum_drift", r, CheckKind::below, 2e-14, 0.0, smoke,
-       "total momentum of gas, star and planet at the end against the start, over sum m (|v| + c_s): round-off "
-       "with splits, merges and accretion on global steps (measured 1.15e-15 over 234 merges), bound 17x; a merged "
+      {"momentum_" + r, "momentum_drift_max", r, CheckKind::below, 2e-14, 0.0, smoke,
+       "total momentum of gas, star and planet against the start, largest over the run, over sum m (|v| + c_s): round-off "
+       "with splits, merges and accretion on global steps (measured 1.28e-15 over 234 merges), bound 16x; a merged "
        "particle keeping one sibling's pull of the point masses instead of the pair's mean gives 9.9e-7, an "
        "asymmetric pressure force 1.0e-4, a sink keeping 0.999 of what it takes 1.6e-6",
        {"apr_merge_own_pull", "break_symmetry", "accretion_mass_leak"}});

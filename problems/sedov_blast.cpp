@@ -145,8 +145,8 @@ APRSPH_PROBLEM(sedov_blast) {
        "bound at +1.9% caught the defects below by 1.01x only); a 5% kernel-gradient error gives 0.4506 "
        "(+3.2%), a dropped grad-h term 0.4485 (+2.7%)",
        {"kernel_norm", "drop_grad_h"}},
-      {"energy_n24", "energy_drift", "n24_individual", CheckKind::conservation_bound, 8e-4, 0.0, all,
-       "individual timesteps do not conserve energy to round-off (kicks of different length): measured 3.1e-4 "
+      {"energy_n24", "energy_drift_max", "n24_individual", CheckKind::conservation_bound, 8e-4, 0.0, all,
+       "individual timesteps do not conserve energy to round-off (kicks of different length): largest over the run 3.1e-4 "
        "with the limiter (global steps 1.25e-3 over 40 steps; 0.38 without the limiter); a dropped grad-h term "
        "gives 1.2e-3",
        {"drop_grad_h"}},

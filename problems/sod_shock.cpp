@@ -420,9 +420,9 @@ APRSPH_PROBLEM(sod_shock) {
        "bits on every machine with this build); an asymmetric force gives 0.24 (a 5% kernel-gradient error, "
        "2.63e-2, is caught by too thin a margin, 1.14, to claim here; the 1D tube catches it)",
        {"break_symmetry"}},
-      {"energy_1d_n512", "energy_drift", "d1_n512", CheckKind::conservation_bound, 1e-4, 0.0, st,
+      {"energy_1d_n512", "energy_drift_max", "d1_n512", CheckKind::conservation_bound, 1e-4, 0.0, st,
        "total energy is conserved up to the leapfrog's time-stepping error (walls are fixed and do no work): "
-       "measured 2.5e-5 at 512 and 4.3e-5 at 256 (falls with dt); an asymmetric force gives 8.8e-2",
+       "largest over the run 2.5e-5 at 512 and 4.3e-5 at 256 (falls with dt); an asymmetric force gives 8.8e-2",
        {"break_symmetry"}},
       // APR against uniform coarse (256) and fine (512) tubes; zone x in [-0.05, 0.25].
       {"rho_l1_zone_apr_1d", "rho_l1_zone", "d1_apr_n256", CheckKind::below, 4.9e-3, 0.0, st,
@@ -463,7 +463,7 @@ APRSPH_PROBLEM(sod_shock) {
        "relaxation, 1.03% with number-density h) against uniform coarse 1.77% and fine 1.08%; bound +23%; an "
        "asymmetric split gives 2.93%, an asymmetric force 34.4%",
        {"apr_asymmetric_split", "break_symmetry"}},
-      {"energy_apr_1d", "energy_drift", "d1_apr_n256", CheckKind::conservation_bound, 7.5e-5, 0.0, st,
+      {"energy_apr_1d", "energy_drift_max", "d1_apr_n256", CheckKind::conservation_bound, 7.5e-5, 0.0, st,
        "splits conserve energy exactly and merges put mu/2 |dv|^2 into heat; what is left is leapfrog error "
        "of the relaxing children: measured 5.74e-5 (6.1e-5 with separation-only relaxation, 1.97e-4 with "
        "number-density h; uniform coarse 4.3e-5); bound 1.31x (deterministic run); an asymmetric force gives "
@@ -490,8 +490,8 @@ APRSPH_PROBLEM(sod_shock) {
        "(2.00e-2 with number-density h); bound: the coarse tube's value; a 5% kernel-gradient error gives "
        "3.00e-2 (an asymmetric split, 2.20e-2, crosses it by 1.16x, too thin a margin to claim)",
        {"kernel_norm", "break_symmetry"}},
-      {"energy_apr_3d", "energy_drift", "d3_wide_apr_n32", CheckKind::conservation_bound, 4e-4, 0.0, st,
-       "3D APR total energy at t = 0.2: measured 9.9e-5 with the defaults, the uniform coarse tube's "
+      {"energy_apr_3d", "energy_drift_max", "d3_wide_apr_n32", CheckKind::conservation_bound, 4e-4, 0.0, st,
+       "3D APR total energy, largest over the run: measured 1.02e-4 with the defaults, the uniform coarse tube's "
        "leapfrog error reaching 2.0e-4 during the run; bound twice that; an asymmetric split gives 5.9e-4, "
        "an asymmetric force 0.12",
        {"apr_asymmetric_split", "break_symmetry"}},

@@ -365,8 +365,8 @@ APRSPH_PROBLEM(sound_wave) {
        "1 - A/A0, measured 2.6e-3; bound 0.01 (amplitude above 0.99); constant alpha = 1 loses 8.6e-2, an "
        "asymmetric force 2.8e-2",
        {"no_viscosity_switch", "break_symmetry"}},
-      {"momentum_1d_n64", "momentum_drift", "d1_n64", CheckKind::conservation_bound, 1e-14, 0.0, st,
-       "antisymmetric pair forces conserve momentum to round-off: measured 1.2e-17 of sum m(|v|+c); the bound "
+      {"momentum_1d_n64", "momentum_drift_max", "d1_n64", CheckKind::conservation_bound, 1e-14, 0.0, st,
+       "antisymmetric pair forces conserve momentum to round-off: largest over the run 1.7e-17 of sum m(|v|+c); the bound "
        "allows 1000x accumulation; an asymmetric force gives 1.8e-12",
        {"break_symmetry"}},
       {"rho_l1_3d_n32", "rho_l1_over_amp", "d3_n32", CheckKind::below, 0.015, 0.0, st,
@@ -403,9 +403,9 @@ APRSPH_PROBLEM(sound_wave) {
        "number-density h; the issue's 1% is not met in 1D; bound 1.3x as there; an asymmetric split gives "
        "16.2% (an asymmetric force, 1.70%, is too close to the bound to claim; momentum catches it)",
        {"apr_asymmetric_split"}},
-      {"momentum_apr_1d_l1", "momentum_drift", "d1_n64_apr_l1", CheckKind::conservation_bound, 1e-14, 0.0, st,
-       "splits keep each parent's momentum and the pair forces stay antisymmetric across levels: measured "
-       "1.0e-17 of sum m(|v|+c); bound 1000x accumulation as for the uniform run; an asymmetric force gives "
+      {"momentum_apr_1d_l1", "momentum_drift_max", "d1_n64_apr_l1", CheckKind::conservation_bound, 1e-14, 0.0, st,
+       "splits keep each parent's momentum and the pair forces stay antisymmetric across levels: largest over "
+       "the run 2.8e-17 of sum m(|v|+c); bound 1000x accumulation as for the uniform run; an asymmetric force gives "
        "1.0e-7 (before the pairs' translation it made this run fail, negative u at t = 0.45)",
        {"break_symmetry"}},
       invariant_check("h_rho", "d1_n64", st,

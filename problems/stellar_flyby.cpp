@@ -325,9 +325,9 @@ APRSPH_PROBLEM(stellar_flyby) {
        "most 172 refined; 4-7 under an asymmetric pressure force, off-centre splits or kd-tree-only merging), "
        "bound 2.2x; a zone left where it started refines the disc where the perturber began and leaves 304",
        {"apr_zone_frozen"}},
-      {"momentum_" + r, "momentum_drift", r, CheckKind::below, 1e-13, 0.0, smoke,
-       "total momentum of gas and both stars at the end against the start, over sum m (|v| + c_s): round-off "
-       "with splits, merges and accretion on global steps (measured 6.4e-15 over 80 merges), bound 16x; a merged "
+      {"momentum_" + r, "momentum_drift_max", r, CheckKind::below, 1e-13, 0.0, smoke,
+       "total momentum of gas and both stars against the start, largest over the run, over sum m (|v| + c_s): round-off "
+       "with splits, merges and accretion on global steps (measured 6.7e-15 over 80 merges), bound 15x; a merged "
        "particle keeping one sibling's pull of the stars instead of the pair's mean gives 1.0e-8",
        {"apr_merge_own_pull"}},
   };

@@ -173,23 +173,49 @@ double process_cpu_seconds() {
   return sec(u.ru_utime) + sec(u.ru_stime);
 }
 
-// The metrics every run reports, from the totals at the start and at the end.
+// Drift of the conserved totals c1 from the start: mass and energy relative to their start values,
+// momentum relative to sum m (|v| + c_s) (the start's m |v| plus the present m c_s: meaningful for gas
+// at rest too); energy with the modules' sink terms (accretion) added back, what the integration conserves.
+struct Drifts {
+  double mass, momentum, energy;
+};
+
 template <int D>
-void add_run_metrics(const Simulation<D>& sim, const RunOrigin& origin, double wall, Metrics& metrics) {
-  const Conserved c1 = totals(sim);
+Drifts drifts(const Simulation<D>& sim, const RunOrigin& origin, const Conserved& c1) {
   const Conserved& c0 = origin.c0;
-  // Momentum errors relative to sum m (|v| + c_s) at the start: meaningful for gas at rest too.
   double p_scale = c0.momentum_scale;
   for (std::size_t i = 0; i < sim.particles.size(); ++i)
     p_scale += sim.particles.mass[i] * particle_sound_speed(sim.hydro.eos, sim.particles, i, sim.particles.u[i]);
   double dp = 0.0;
   for (int k = 0; k < 3; ++k) dp += (c1.momentum[k] - c0.momentum[k]) * (c1.momentum[k] - c0.momentum[k]);
+  return {std::abs(c1.mass - c0.mass) / c0.mass, std::sqrt(dp) / p_scale,
+          std::abs(c1.total_energy() + energy_sink(sim) - c0.total_energy() - origin.sink0) / std::abs(c0.total_energy())};
+}
+
+// The largest drifts at any row of conservation.csv so far (every step by default), kept among the
+// metrics so a resumed run carries them on: a gate on them sees the whole run, not only its end.
+constexpr const char* kDriftMax[] = {"mass_drift_max", "momentum_drift_max", "energy_drift_max"};
+
+template <int D>
+void track_drift_max(const Simulation<D>& sim, const RunOrigin& origin, const Conserved& c1, Metrics& metrics) {
+  const Drifts d = drifts(sim, origin, c1);
+  const double now[] = {d.mass, d.momentum, d.energy};
+  for (int k = 0; k < 3; ++k) {
+    const auto it = metrics.find(kDriftMax[k]);
+    metrics[kDriftMax[k]] = it == metrics.end() ? now[k] : std::max(it->second, now[k]);
+  }
+}
+
+// The metrics every run reports, from the totals at the start and at the end.
+template <int D>
+void add_run_metrics(const Simulation<D>& sim, const RunOrigin& origin, double wall, Metrics& metrics) {
+  const Conserved c1 = totals(sim);
+  const Drifts d = drifts(sim, origin, c1);
   const double updates = static_cast<double>(sim.particle_updates - origin.updates0);
-  metrics["mass_drift"] = std::abs(c1.mass - c0.mass) / c0.mass;
-  metrics["momentum_drift"] = std::sqrt(dp) / p_scale;
-  // With the modules' sink terms (accretion) added back: what the integration itself conserves.
-  metrics["energy_drift"] = std::abs(c1.total_energy() + energy_sink(sim) - c0.total_energy() - origin.sink0) /
-                            std::abs(c0.total_energy());
+  metrics["mass_drift"] = d.mass;
+  metrics["momentum_drift"] = d.momentum;
+  metrics["energy_drift"] = d.energy;
+  track_drift_max(sim, origin, c1, metrics);  // the end too, when conservation_every skips it
   metrics["wall_seconds"] = wall;
   metrics["steps"] = static_cast<double>(sim.step_count - origin.steps0);
   metrics["particle_updates"] = updates;
@@ -231,6 +257,7 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
   } else {
     invariants.after_step(sim, 0, false);
     series[kConservation].append(conservation_row(sim, rec.origin.c0));
+    track_drift_max(sim, rec.origin, rec.origin.c0, rec.metrics);
     append_module_rows(sim, series);
   }
   const double cpu0 = process_cpu_seconds();
@@ -279,8 +306,11 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
     check_state(sim);
     check_run(sim, rec.origin, params);
     invariants.after_step(sim, sim.step_count - rec.origin.steps0, sim.time >= t_end);
-    if ((sim.step_count - rec.origin.steps0) % cons_every == 0 || sim.time >= t_end)
-      series[kConservation].append(conservation_row(sim, totals(sim)));
+    if ((sim.step_count - rec.origin.steps0) % cons_every == 0 || sim.time >= t_end) {
+      const Conserved c = totals(sim);
+      series[kConservation].append(conservation_row(sim, c));
+      track_drift_max(sim, rec.origin, c, rec.metrics);
+    }
     append_module_rows(sim, series);
     while (next_measure < measure_times.size() && measure_times[next_measure] <= sim.time)
       do_measure(static_cast<int>(next_measure++));
