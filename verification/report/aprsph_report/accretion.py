@@ -22,8 +22,9 @@ RATE_FILE = "accretion_rate.csv"
 SEED_SUFFIX = re.compile(r"_s\d+$")
 # The metrics set side by side when the runs have them; the first present is the headline for the
 # error-against-time plot.
-COMPARED = ("accreted_total", "mdot_norm", "captured_total", "captured_bound", "planet_accreted", "ell0",
-            "mdot_ratio", "cavity_radius", "cavity_eccentricity")
+COMPARED = ("accreted_total", "mdot_norm", "captured_total", "captured_bound", "accreted_planet", "mdot_planet",
+            "ell0", "mdot_ratio", "cavity_radius", "cavity_eccentricity", "gap_depth", "gap_width_hill",
+            "torque_gas_norm", "r_trunc", "bound_primary")
 # Binary orbits (a = M = G = 1) for the time axis of the rate plots, and the rate's bins per orbit.
 ORBIT = 2.0 * math.pi
 BINS_PER_ORBIT = 20
