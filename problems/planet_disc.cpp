@@ -135,8 +135,12 @@ std::vector<double> gap_profile(const ParticleSet<D>& p, const std::vector<doubl
   return tent_profile<D>(p, nodes, Vec<D>(Vec<D>::Zero()), [](std::size_t, double, double) { return 0.0; }).sigma;
 }
 
-// Depth: Sigma on the node at a over its start (the disc rebuilt as set up); width: the span of
-// the nodes about a below half that depth, 1 - (1 - depth) / 2, in Hill radii (0: no gap).
+// Sigma over its start on each node, divided by its mean on the shoulders (nodes at least 0.35 a from
+// the planet), so that the disc's drain onto the star and the planet does not pass for a gap. Depth:
+// that ratio on the node at a; width: the span of the nodes about a below half the depth,
+// 1 - (1 - depth) / 2, in Hill radii (0: no gap). The shoulders lie outside the gap such a planet opens:
+// its full width at half depth is 0.41 a q^(1/2) h^(-3/4) alpha^(-1/4) (Kanagawa et al. 2016, PASJ 68,
+// 43), 0.37 a at q = 1e-3, h/R = 0.05 and this disc's alpha_SS ~ 0.0125, so 0.18 a on each side.
 template <int D>
 void measure_gap(const ParamSet& ps, const Simulation<D>& sim, Metrics& out) {
   const double a = ps.real("planet.a");
@@ -146,13 +150,22 @@ void measure_gap(const ParamSet& ps, const Simulation<D>& sim, Metrics& out) {
   add_disc<D>(p0, star_disc_spec(ps), eos);
   const std::vector<double> s0 = gap_profile(p0, nodes), s1 = gap_profile(sim.particles, nodes);
   const std::size_t mid = 10;
-  const auto ratio = [&](std::size_t k) { return s0[k] > 0.0 ? s1[k] / s0[k] : 1.0; };
+  double shoulder = 0.0;
+  int n_shoulder = 0;
+  for (std::size_t k = 0; k < nodes.size(); ++k)
+    if (std::abs(nodes[k] - a) >= 0.35 * a - 1e-12 * a && s0[k] > 0.0) {
+      shoulder += s1[k] / s0[k];
+      ++n_shoulder;
+    }
+  shoulder = n_shoulder > 0 ? shoulder / n_shoulder : 0.0;
+  const auto ratio = [&](std::size_t k) { return s0[k] > 0.0 && shoulder > 0.0 ? s1[k] / s0[k] / shoulder : 1.0; };
   const double depth = ratio(mid), level = 1.0 - 0.5 * (1.0 - depth);
   std::size_t lo = mid, hi = mid;
   while (depth < 1.0 && lo > 0 && ratio(lo - 1) < level) --lo;
   while (depth < 1.0 && hi + 1 < nodes.size() && ratio(hi + 1) < level) ++hi;
   out["gap_depth"] = depth;
   out["gap_width_hill"] = depth < 1.0 ? (nodes[hi] - nodes[lo] + 0.05 * a) / hill_radius(ps) : 0.0;
+  out["gap_shoulder"] = shoulder;  // Sigma over its start on the shoulders: the disc's drain there
 }
 
 // The gas's pull on the planet now (the mirror of the planet's on the gas) as a torque about the
