@@ -180,6 +180,11 @@ if(APRSPH_BUILD_TESTS)
     COMMAND ${APRSPH_PYTHON} ${PROJECT_SOURCE_DIR}/ci/check_restart.py $<TARGET_FILE:aprsph> ${cli_out}/restart)
   set_tests_properties(cli.restart_bit_identical PROPERTIES LABELS "unit;cli")
 
+  # verify --reuse: a finished run is read back, a changed or failed one is run again.
+  add_test(NAME cli.verify_reuse
+    COMMAND bash ${PROJECT_SOURCE_DIR}/ci/check_verify_reuse $<TARGET_FILE:aprsph> ${cli_out}/verify_reuse)
+  set_tests_properties(cli.verify_reuse PROPERTIES LABELS "unit;cli")
+
   # A run that goes unstable is reported as a failed run (exit 1), never a crash of the runner.
   add_test(NAME cli.failed_run_reported
     COMMAND bash -c "\"$0\" verify --tier smoke --only apr_static_box --inject-defect break_symmetry --out \"$1\" >/dev/null 2>&1; test $? -eq 1"

@@ -210,6 +210,10 @@ int main(int argc, char** argv) {
   verify->add_option("--tier", tier, "smoke, standard or full")->check(CLI::IsMember({"smoke", "standard", "full"}));
   verify->add_option("--only", only, "comma-separated problem names");
   std::string run_patterns;
+  bool reuse = false;
+  verify->add_flag("--reuse", reuse,
+                   "read back each run that already finished in OUT with this build and the same parameters "
+                   "instead of running it again");
   verify->add_option("--runs", run_patterns,
                      "comma-separated shell patterns of run labels (d2_*,d3_apr): only those runs; checks of the "
                      "others are skipped");
@@ -277,6 +281,7 @@ int main(int argc, char** argv) {
       vo.only = split_list(only);
       for (const auto& name : vo.only) find_problem(name);
       vo.run_patterns = split_list(run_patterns);
+      vo.reuse = reuse;
       vo.out = vout;
       vo.jobs = jobs;
       vo.report = !no_report;

@@ -435,6 +435,7 @@ json execute_run(const Problem& problem, ParamSet params, const RunOptions& opt)
   log << "estimated " << size.particles << " particles, " << format_bytes(size.bytes) << "\n";
   json result = {{"schema", "aprsph-result/1"},   {"problem", problem.name}, {"label", opt.label},
                  {"variant", opt.variant},        {"resolution", opt.resolution}, {"dim", dim},
+                 {"commit", build_commit()},
                  {"parameters", params.resolved_text()}, {"status", "ok"}, {"error", nullptr}};
   const auto record_stop = [&](const char* status, const std::string& what) {
     result["status"] = status;

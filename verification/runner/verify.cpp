@@ -206,6 +206,30 @@ int run_report(const std::string& out) {
   return status;
 }
 
+namespace {
+
+// A finished run of this build with the same resolved parameters, read from DIR/result.json into
+// result; false (and result untouched) when there is none, it failed, or anything differs.
+bool reusable(const Problem& problem, ParamSet params, const std::string& dir, json& result) {
+  const fs::path path = fs::path(dir) / "result.json";
+  if (!fs::is_regular_file(path)) return false;
+  json old;
+  try {
+    std::ifstream f(path);
+    old = json::parse(f);
+  } catch (const json::exception&) {
+    return false;
+  }
+  resolve_run_defaults(problem, params);
+  if (!old.is_object() || old.value("status", "") != "ok" || old.value("commit", "") != build_commit() ||
+      !old.contains("parameters") || old["parameters"] != json(params.resolved_text()))
+    return false;
+  result = std::move(old);
+  return true;
+}
+
+}  // namespace
+
 int run_verify(const VerifyOptions& opt) {
   const auto wall0 = std::chrono::steady_clock::now();
   std::vector<const Problem*> problems;
@@ -248,6 +272,12 @@ int run_verify(const VerifyOptions& opt) {
       try {
         ParamSet params = problem_params(*j.problem);
         for (const auto& o : j.spec.overrides) params.set_override(o);
+        if (opt.reuse && reusable(*j.problem, params, ro.out_dir, j.result)) {
+          std::lock_guard<std::mutex> lock(io);
+          std::fprintf(stderr, "[%zu/%zu] %s/%s reused (%s/result.json)\n", k + 1, jobs.size(),
+                       j.problem->name.c_str(), j.spec.label.c_str(), ro.out_dir.c_str());
+          continue;
+        }
         j.result = execute_run(*j.problem, params, ro);
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(io);
