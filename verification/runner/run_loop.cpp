@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -41,6 +42,28 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 std::string build_commit() { return APRSPH_COMMIT; }
+
+std::string build_id() {
+  // FNV-1a (64 bit) of the running executable's bytes: any rebuild that changes the code changes it,
+  // where the commit (read when CMake configures) stays the same across edits and rebuilds.
+  static const std::string id = [] {
+    std::ifstream exe("/proc/self/exe", std::ios::binary);
+    if (!exe) return std::string("unknown");
+    std::uint64_t h = 1469598103934665603ull;
+    char buf[1 << 16];
+    while (exe.read(buf, sizeof buf) || exe.gcount() > 0) {
+      for (std::streamsize i = 0; i < exe.gcount(); ++i) {
+        h ^= static_cast<unsigned char>(buf[i]);
+        h *= 1099511628211ull;
+      }
+      if (!exe) break;
+    }
+    char text[17];
+    std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+    return std::string(text);
+  }();
+  return id;
+}
 std::string build_compiler() {
 #if defined(__clang__)
   return std::string("Clang ") + __clang_version__;
@@ -435,7 +458,7 @@ json execute_run(const Problem& problem, ParamSet params, const RunOptions& opt)
   log << "estimated " << size.particles << " particles, " << format_bytes(size.bytes) << "\n";
   json result = {{"schema", "aprsph-result/1"},   {"problem", problem.name}, {"label", opt.label},
                  {"variant", opt.variant},        {"resolution", opt.resolution}, {"dim", dim},
-                 {"commit", build_commit()},
+                 {"commit", build_commit()},      {"build", build_id()},
                  {"parameters", params.resolved_text()}, {"status", "ok"}, {"error", nullptr}};
   const auto record_stop = [&](const char* status, const std::string& what) {
     result["status"] = status;

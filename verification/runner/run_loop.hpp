@@ -72,6 +72,8 @@ struct Interrupted : std::runtime_error {
 nlohmann::json execute_run(const Problem& problem, ParamSet params, const RunOptions& opt);
 
 std::string build_commit();
+// A fingerprint of the running executable (a hash of its bytes), "unknown" where it cannot be read.
+std::string build_id();
 std::string build_compiler();
 std::string build_flags();
 

@@ -208,7 +208,8 @@ int run_report(const std::string& out) {
 
 namespace {
 
-// A finished run of this build with the same resolved parameters, read from DIR/result.json into
+// A finished run of this very executable (its build fingerprint) with the same resolved parameters,
+// read from DIR/result.json into
 // result; false (and result untouched) when there is none, it failed, or anything differs.
 bool reusable(const Problem& problem, ParamSet params, const std::string& dir, json& result) {
   const fs::path path = fs::path(dir) / "result.json";
@@ -221,7 +222,8 @@ bool reusable(const Problem& problem, ParamSet params, const std::string& dir, j
     return false;
   }
   resolve_run_defaults(problem, params);
-  if (!old.is_object() || old.value("status", "") != "ok" || old.value("commit", "") != build_commit() ||
+  if (!old.is_object() || old.value("status", "") != "ok" || old.value("build", "") != build_id() ||
+      build_id() == "unknown" ||
       !old.contains("parameters") || old["parameters"] != json(params.resolved_text()))
     return false;
   result = std::move(old);

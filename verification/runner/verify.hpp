@@ -26,8 +26,9 @@ struct VerifyOptions {
   // `--runs`: shell patterns of run labels (d2_*); empty means every run of the tier. A check that
   // reads a run left out is skipped and said to be, not failed.
   std::vector<std::string> run_patterns;
-  // `--reuse`: a run whose OUT/PROBLEM/LABEL/result.json finished ok, by this build (same commit) and
-  // with the same resolved parameters, is read back instead of run again (a long tier continued).
+  // `--reuse`: a run whose OUT/PROBLEM/LABEL/result.json finished ok, was written by this very
+  // executable (its build fingerprint) and has the same resolved parameters is read back instead of
+  // run again (a long tier continued).
   bool reuse = false;
 };
 
