@@ -131,6 +131,7 @@ if(APRSPH_BUILD_TESTS)
     "unknown_only|unknown problem 'nope'|verify,--only,nope"
     "bad_tier|--tier: .*medium|verify,--tier,medium"
     "runs_no_match|--runs matches no run of the smoke tier|verify,--only,sod_shock,--runs,zzz*"
+    "reuse_with_defect|--reuse reads back clean runs: it does not combine with --inject-defect|verify,--only,sound_wave,--reuse,--inject-defect,break_symmetry"
     # Without --out (a fourth field): bench takes none, and --resume writes into DIR itself.
     "bench_bad_n|--n: Value -5 not in range|bench,--n,-5|no-out"
     "bench_bad_kernel|--kernel: .*gauss|bench,--kernel,gauss|no-out"

@@ -292,6 +292,8 @@ int main(int argc, char** argv) {
         throw InputError("unknown --inject-defect '" + defect + "' (expected one of " + known + ")");
       }
       vo.defect = defect;
+      if (reuse && (prove || with_margins || !defect.empty()))
+        throw InputError("--reuse reads back clean runs: it does not combine with --inject-defect, --prove-checks or --margins");
       if (!defect.empty()) vo.report = false;
       if (prove) return prove_checks(vo);
       if (!with_margins) return run_verify(vo);

@@ -460,6 +460,7 @@ json execute_run(const Problem& problem, ParamSet params, const RunOptions& opt)
                  {"variant", opt.variant},        {"resolution", opt.resolution}, {"dim", dim},
                  {"commit", build_commit()},      {"build", build_id()},
                  {"parameters", params.resolved_text()}, {"status", "ok"}, {"error", nullptr}};
+  if (!opt.defect_name.empty()) result["injected_defect"] = opt.defect_name;
   const auto record_stop = [&](const char* status, const std::string& what) {
     result["status"] = status;
     result["error"] = what;

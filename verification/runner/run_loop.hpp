@@ -28,6 +28,7 @@ struct RunOptions {
   // (cpu_seconds; `verify --jobs N` with N > 1 runs several at once and clears it).
   bool sole_run = true;
   InjectedDefects defects;   // test-only hook
+  std::string defect_name;   // its name, recorded in result.json ("injected_defect") so no clean verify reuses it
 };
 
 // Full parameter set of a problem: common ones plus the problem's own.

@@ -208,9 +208,9 @@ int run_report(const std::string& out) {
 
 namespace {
 
-// A finished run of this very executable (its build fingerprint) with the same resolved parameters,
-// read from DIR/result.json into
-// result; false (and result untouched) when there is none, it failed, or anything differs.
+// A finished run of this very executable (its build fingerprint) with the same resolved parameters and
+// no injected defect, read from DIR/result.json into result; false (and result untouched) when there is
+// none, it failed, or anything differs.
 bool reusable(const Problem& problem, ParamSet params, const std::string& dir, json& result) {
   const fs::path path = fs::path(dir) / "result.json";
   if (!fs::is_regular_file(path)) return false;
@@ -223,7 +223,7 @@ bool reusable(const Problem& problem, ParamSet params, const std::string& dir, j
   }
   resolve_run_defaults(problem, params);
   if (!old.is_object() || old.value("status", "") != "ok" || old.value("build", "") != build_id() ||
-      build_id() == "unknown" ||
+      build_id() == "unknown" || old.contains("injected_defect") ||
       !old.contains("parameters") || old["parameters"] != json(params.resolved_text()))
     return false;
   result = std::move(old);
@@ -270,6 +270,7 @@ int run_verify(const VerifyOptions& opt) {
       ro.resolution = j.spec.resolution;
       ro.progress = opt.progress;
       ro.defects = opt.defects;
+      ro.defect_name = opt.defect;
       ro.sole_run = n_jobs == 1;
       try {
         ParamSet params = problem_params(*j.problem);
