@@ -18,10 +18,11 @@ struct InjectedDefects {
   bool apr_merge_tree_only = false;      // the merge ignores siblings: the kd-tree pairs every candidate
   bool wrap_x_length = false;      // Box::wrap shifts by the x length on every axis
   bool limiter_slack = false;      // the timestep limiter lets neighbours differ by one bin more than it states
+  bool limiter_no_wake = false;    // the limiter shortens the steps that start but wakes no sleeping neighbour
   bool neighbour_opening = false;  // symmetric tree queries open nodes by the query's own h, not max(h_i, h_j)
   double viscosity_factor = 1.0;   // viscosity_half: the linear viscosity alpha c (standard and disc) and the physical nu enter at half strength
   bool signal_speed_gamma = false; // the viscosity's signal speed uses c sqrt(gamma - 1) instead of c
-  double conductivity_factor = 1.0;  // conductivity_double: alpha_u enters twice
+  double conductivity_factor = 1.0;  // conductivity_double: alpha_u enters twice; conductivity_off: not at all
   bool switch_source_sign = false; // the switch's source A = max(+d(div v)/dt, 0): it fires in expansions, not ahead of shocks
   bool density_no_self = false;    // the density sum leaves out the particle's own W(0)
   bool apr_child_mass = false;     // the children of a split take m (1/2 +- 2^-20): total kept, m0/2^level lost
@@ -46,10 +47,12 @@ struct InjectedDefects {
     else if (name == "apr_merge_tree_only") apr_merge_tree_only = true;
     else if (name == "wrap_x_length") wrap_x_length = true;
     else if (name == "limiter_slack") limiter_slack = true;
+    else if (name == "limiter_no_wake") limiter_no_wake = true;
     else if (name == "neighbour_opening") neighbour_opening = true;
     else if (name == "viscosity_half") viscosity_factor = 0.5;
     else if (name == "signal_speed_gamma") signal_speed_gamma = true;
     else if (name == "conductivity_double") conductivity_factor = 2.0;
+    else if (name == "conductivity_off") conductivity_factor = 0.0;
     else if (name == "switch_source_sign") switch_source_sign = true;
     else if (name == "density_no_self") density_no_self = true;
     else if (name == "apr_child_mass") apr_child_mass = true;
@@ -72,7 +75,7 @@ struct InjectedDefects {
             "signal_speed_gamma",   "conductivity_double", "switch_source_sign", "density_no_self",
             "apr_child_mass",       "apr_duplicate_id",  "apr_zone_raw_distance", "point_mass_pull",
             "point_mass_mutual",    "accretion_no_spin", "accretion_mass_leak", "apr_zone_frozen",
-            "apr_merge_own_pull"};
+            "apr_merge_own_pull",   "limiter_no_wake",   "conductivity_off"};
   }
 
   // Factor on alpha c_s in the viscosity's signal speed (viscosity_half, signal_speed_gamma).

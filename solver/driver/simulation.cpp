@@ -512,7 +512,7 @@ void Simulation<D>::choose_bins(double block, bool fresh_particles) {
       const bool evolve_u = hydro.eos.evolves_u();
       long woken = 0;
       const bool mobile = has_mobile_point_masses();
-      for (std::size_t j = 0; j < n; ++j) {
+      for (std::size_t j = 0; j < n && !defects.limiter_no_wake; ++j) {
         if (wake[j] <= ts_.bin[j]) continue;
         const double elapsed = static_cast<double>(tick_now_ - ts_.t_begin[j]) * tick_;
         const Vec<D> x_before = p.pos[j];

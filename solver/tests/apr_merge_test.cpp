@@ -328,5 +328,7 @@ TEST(AprMerge, DistantSiblingsGoToTheTree) {
   EXPECT_EQ(ledger.merges, 2);
   EXPECT_EQ(ledger.deferred, 0);
   for (std::size_t i = 0; i < p.size(); ++i)
-    if (!drop[i]) EXPECT_TRUE(std::abs(p.pos[i][0] - 0.305) < 1e-12 || std::abs(p.pos[i][0] - 0.505) < 1e-12);
+    if (!drop[i]) {
+      EXPECT_TRUE(std::abs(p.pos[i][0] - 0.305) < 1e-12 || std::abs(p.pos[i][0] - 0.505) < 1e-12);
+    }
 }

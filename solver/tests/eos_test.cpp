@@ -69,7 +69,9 @@ TEST(LocallyIsothermalEos, TheBinaryFormTendsToTheSingleStarAsTheMassRatioVanish
     const auto pm = binary(q, 1.0);
     const double d = std::abs(many.local_sound_speed<3>(Vec<3>(0.0, 2.5, 0.0), pm) /
                                   one.local_sound_speed<3>(Vec<3>(0.0, 2.5, 0.0), pm) - 1.0);
-    if (prev > 0.0) EXPECT_NEAR(prev / d, 10.0, 0.3) << "q " << q << " difference " << d;
+    if (prev > 0.0) {
+      EXPECT_NEAR(prev / d, 10.0, 0.3) << "q " << q << " difference " << d;
+    }
     prev = d;
   }
   EXPECT_LT(prev, 1e-6);

@@ -25,8 +25,14 @@ std::vector<std::string> claimed_defects(const VerifyOptions& vo) {
   std::vector<std::string> defects;
   for (const auto& p : all_problems()) {
     if (!vo.only.empty() && std::find(vo.only.begin(), vo.only.end(), p.name) == vo.only.end()) continue;
+    // A check on a run kept to fail shows what a missing ingredient costs; its twin on the default
+    // run (the same bound) is the one that claims defects.
+    std::set<std::string> kept_failing;
+    for (const RunSpec& r : p.runs(vo.tier))
+      if (r.expect_failure) kept_failing.insert(r.label);
     for (const auto& c : p.checks) {
       if (std::find(c.tiers.begin(), c.tiers.end(), vo.tier) == c.tiers.end()) continue;
+      if (kept_failing.count(c.run)) continue;
       if (c.catches.empty()) throw InputError("check " + p.name + "/" + c.name + " claims to catch no defect");
       for (const auto& d : c.catches)
         if (std::find(defects.begin(), defects.end(), d) == defects.end()) defects.push_back(d);

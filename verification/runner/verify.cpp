@@ -161,7 +161,13 @@ json evaluate_problem(const Problem& p, Tier tier, const std::vector<Job*>& jobs
         if (j->spec.label == c.run && j->result["status"] == "ok" && j->result["metrics"].contains(c.metric))
           v = j->result["metrics"][c.metric].get<double>();
     }
-    const bool ok = check_passes(c, v);
+    // A check on a run kept to show that it fails (RunSpec::expect_failure) states what the missing
+    // ingredient costs: it must fail, and passing means the demonstration is lost.
+    const bool kept_failing = !c.run.empty() && std::any_of(jobs.begin(), jobs.end(), [&](const Job* j) {
+      return j->spec.label == c.run && j->spec.expect_failure;
+    });
+    const bool met = check_passes(c, v);
+    const bool ok = kept_failing ? !met : met;
     all = all && ok;
     (ok ? passed : failed)++;
     const bool claims = !defect.empty() && std::find(c.catches.begin(), c.catches.end(), defect) != c.catches.end();
@@ -169,12 +175,15 @@ json evaluate_problem(const Problem& p, Tier tier, const std::vector<Job*>& jobs
     json entry = {{"name", c.name}, {"metric", c.metric}, {"run", c.run}, {"kind", check_kind_name(c.kind)},
                   {"value", std::isfinite(v) ? json(v) : json(nullptr)}, {"threshold", c.threshold},
                   {"baseline", c.baseline}, {"pass", ok}, {"why", c.why}, {"catches", c.catches}};
+    if (kept_failing) entry["expected_to_fail"] = true;
     const double margin = catch_margin(c, v);
     if (claims) entry["catch_margin"] = std::isfinite(margin) ? json(margin) : json("inf");
     checks.push_back(entry);
-    std::printf("%-8s %-16s %-34s %-20s %12.4g %-6s %10.4g", claims ? (ok ? "MISSED" : "CAUGHT") : (ok ? "PASS" : "FAIL"),
+    const char* verdict = claims ? (ok ? "MISSED" : "CAUGHT") : kept_failing ? (ok ? "EXPECTED" : "FAIL") : (ok ? "PASS" : "FAIL");
+    std::printf("%-8s %-16s %-34s %-20s %12.4g %-6s %10.4g", verdict,
                 p.name.c_str(), c.name.c_str(), c.run.c_str(), v, check_kind_name(c.kind), c.threshold);
     if (claims) std::printf("  margin %.3g", margin);
+    if (kept_failing) std::printf(ok ? "  (run kept to fail: failed as it must)" : "  (run kept to fail: this check must fail)");
     std::printf("\n");
   }
   for (const Job* j : jobs)

@@ -1,5 +1,6 @@
 // The catalogue: one problem per file in problems/, and every check is well formed (a run that
-// exists in its tier, a why, and at least one defect it is shown to catch).
+// exists in its tier, a why, and at least one defect it is shown to catch, or, on a run kept to
+// fail, a twin check that is).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -31,11 +32,25 @@ TEST(Registry, EveryCheckIsWellFormed) {
     for (Tier t : {Tier::smoke, Tier::standard, Tier::full}) {
       const auto runs = p.runs(t);
       EXPECT_FALSE(runs.empty()) << p.name << " has no runs in tier " << tier_name(t);
-      std::set<std::string> labels;
+      std::set<std::string> labels, kept_failing;
       for (const auto& r : runs) EXPECT_TRUE(labels.insert(r.label).second) << p.name << " duplicate " << r.label;
+      for (const auto& r : runs)
+        if (r.expect_failure) kept_failing.insert(r.label);
       for (const auto& c : p.checks) {
         if (std::find(c.tiers.begin(), c.tiers.end(), t) == c.tiers.end()) continue;
         EXPECT_FALSE(c.why.empty()) << p.name << "/" << c.name;
+        if (kept_failing.count(c.run)) {
+          // It must fail (what a missing ingredient costs), so it claims nothing; its twin on a run
+          // not kept to fail, same metric and bound, is the one shown to fail on a defect.
+          EXPECT_TRUE(c.catches.empty()) << p.name << "/" << c.name << " is on a run kept to fail and claims a defect";
+          const bool twin = std::any_of(p.checks.begin(), p.checks.end(), [&](const Check& o) {
+            return !o.run.empty() && !kept_failing.count(o.run) && o.metric == c.metric && o.kind == c.kind &&
+                   o.threshold == c.threshold && !o.catches.empty() &&
+                   std::find(o.tiers.begin(), o.tiers.end(), t) != o.tiers.end();
+          });
+          EXPECT_TRUE(twin) << p.name << "/" << c.name << " has no twin check, same metric and bound, on a run not kept to fail";
+          continue;
+        }
         EXPECT_FALSE(c.catches.empty()) << p.name << "/" << c.name << " is not shown to fail on any defect";
         if (c.run.empty()) {
           const bool fitted = std::any_of(p.convergence.begin(), p.convergence.end(),

@@ -120,10 +120,17 @@ def margins_of(margins, problem, check):
                      if m.get("problem") == problem and m.get("check") == check)
 
 
+def check_verdict(check):
+    """pass/FAIL; a check on a run kept to show that it fails passes by failing, and says so."""
+    if check.get("expected_to_fail"):
+        return "pass (fails, as kept to)" if check.get("pass") else "FAIL (kept to fail, but met)"
+    return verdict(check.get("pass"))
+
+
 def check_rows(problems, margins=()):
     """One row per check of each problem given."""
     return [(p.name, fmt(c.get("name")), fmt(c.get("metric")), fmt(c.get("run")) if c.get("run") else "(problem)",
-             fmt(c.get("value")), fmt(c.get("threshold")), fmt(c.get("kind")), verdict(c.get("pass")),
+             fmt(c.get("value")), fmt(c.get("threshold")), fmt(c.get("kind")), check_verdict(c),
              margins_of(margins, p.name, c.get("name")) or "–", fmt(c.get("why")))
             for p in problems for c in p.checks]
 

@@ -51,3 +51,11 @@ def test_check_rows_carry_their_margins():
     rows = document.check_rows([problem], [margin("p", "a", "d1", 3.0), margin("p", "a", "d2", 1.7)])
     assert rows[0][8] == "d1: 3, d2: 1.7"
     assert rows[1][8] == "–"
+
+
+def test_a_check_on_a_run_kept_to_fail_says_it_failed_as_kept_to():
+    problem = SimpleNamespace(name="p", checks=[{"name": "a", "pass": True, "expected_to_fail": True},
+                                                {"name": "b", "pass": False, "expected_to_fail": True},
+                                                {"name": "c", "pass": False}])
+    rows = document.check_rows([problem])
+    assert [row[7] for row in rows] == ["pass (fails, as kept to)", "FAIL (kept to fail, but met)", "FAIL"]
