@@ -48,6 +48,7 @@ const std::map<std::string, std::string>& table() {
       {"c_orbit", "1"},
       {"c_point_mass", "1"},
       {"c_visc", "1"},
+      {"case", "-"},
       {"cbd.bulk_vx", "velocity"},
       {"cbd.floor", "Sigma0"},
       {"cbd.r_cav", "binary.a"},
@@ -97,6 +98,7 @@ const std::map<std::string, std::string>& table() {
       {"layout", "-"},
       {"limiter_factor", "1"},
       {"mach", "c_s"},
+      {"mass_ratio", "1"},
       {"max_particle_growth", "1"},
       {"max_steps", "steps"},
       {"n_snapshots", "snapshots"},
@@ -114,6 +116,7 @@ const std::map<std::string, std::string>& table() {
       {"planet.r_acc_hill", "Hill radii"},
       {"planet.softening_hill", "Hill radii"},
       {"planet.window_fraction", "1"},
+      {"radius", "length"},
       {"rho0", "density"},
       {"rho_l", "density"},
       {"rho_r", "density"},
@@ -138,6 +141,7 @@ const std::map<std::string, std::string>& table() {
       {"survival_level", "1"},
       {"t_end", "time"},
       {"timestep_limiter", "-"},
+      {"v0", "velocity"},
       {"viscosity_switch", "-"},
   };
   return units;
