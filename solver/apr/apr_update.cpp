@@ -49,9 +49,13 @@ void set_h_scale(ParticleSet<D>& p, const AprZones<D>& zones, const AprConfig<D>
   };
   // Distance in [0, w] over which the boundaries must move (sign -1: towards the fine side, +1:
   // towards the coarse side) before the target level crosses `level`; `inside` is the test.
+  // Bisected to round-off: a coarser depth (12 halvings, w/4096) is a step function of position
+  // whose steps round-off crosses at random, which moved h by 1e-4 between the unit-scale and the
+  // 1e-10-scaled gas box (scale_invariance). Only particles in the ramp bands get here.
   auto depth = [&](const Vec<D>& x, double w, double sign, auto inside) {
     double lo = 0.0, hi = w;
-    for (int it = 0; it < 12; ++it) {
+    const int halvings = cfg.defects.ramp_depth_coarse ? 12 : 64;
+    for (int it = 0; it < halvings && hi - lo > 4e-16 * w; ++it) {
       const double mid = 0.5 * (lo + hi);
       (inside(zones.target(x, sign * mid)) ? lo : hi) = mid;
     }

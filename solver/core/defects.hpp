@@ -19,6 +19,9 @@ struct InjectedDefects {
   bool wrap_x_length = false;      // Box::wrap shifts by the x length on every axis
   bool limiter_slack = false;      // the timestep limiter lets neighbours differ by one bin more than it states
   bool limiter_no_wake = false;    // the limiter shortens the steps that start but wakes no sleeping neighbour
+  bool time_snap_absolute = false; // the run loop snaps to a stop within 1e-12 absolute, not relative, of it
+  bool ramp_depth_coarse = false;  // the APR h ramp's depth is bisected 12 times only (to w/4096)
+  bool h_tolerance_absolute = false;  // the h-rho iteration stops on |dh| < h_tolerance, an absolute length
   bool neighbour_opening = false;  // symmetric tree queries open nodes by the query's own h, not max(h_i, h_j)
   double viscosity_factor = 1.0;   // viscosity_half: the linear viscosity alpha c (standard and disc) and the physical nu enter at half strength
   bool signal_speed_gamma = false; // the viscosity's signal speed uses c sqrt(gamma - 1) instead of c
@@ -48,6 +51,9 @@ struct InjectedDefects {
     else if (name == "wrap_x_length") wrap_x_length = true;
     else if (name == "limiter_slack") limiter_slack = true;
     else if (name == "limiter_no_wake") limiter_no_wake = true;
+    else if (name == "time_snap_absolute") time_snap_absolute = true;
+    else if (name == "ramp_depth_coarse") ramp_depth_coarse = true;
+    else if (name == "h_tolerance_absolute") h_tolerance_absolute = true;
     else if (name == "neighbour_opening") neighbour_opening = true;
     else if (name == "viscosity_half") viscosity_factor = 0.5;
     else if (name == "signal_speed_gamma") signal_speed_gamma = true;
@@ -75,7 +81,8 @@ struct InjectedDefects {
             "signal_speed_gamma",   "conductivity_double", "switch_source_sign", "density_no_self",
             "apr_child_mass",       "apr_duplicate_id",  "apr_zone_raw_distance", "point_mass_pull",
             "point_mass_mutual",    "accretion_no_spin", "accretion_mass_leak", "apr_zone_frozen",
-            "apr_merge_own_pull",   "limiter_no_wake",   "conductivity_off"};
+            "apr_merge_own_pull",   "limiter_no_wake",   "conductivity_off",    "time_snap_absolute",
+            "ramp_depth_coarse",    "h_tolerance_absolute"};
   }
 
   // Factor on alpha c_s in the viscosity's signal speed (viscosity_half, signal_speed_gamma).

@@ -200,7 +200,7 @@ DensityStats compute_density(ParticleSet<D>& p, const NeighbourTree<D>& tree, co
           }
           // A trial h may not exceed the periodic limit; only a converged h beyond it is an error.
           if (h_new > h_max) h_new = 0.5 * (h + h_max);
-          const double change = std::abs(h_new - h) / h;
+          const double change = std::abs(h_new - h) / (defects.h_tolerance_absolute ? 1.0 : h);
           if (change < cfg.h_tolerance) {
             converged = true;
             break;  // keep h at which the sums were taken, so rho, Omega and div v agree exactly

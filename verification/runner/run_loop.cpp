@@ -323,9 +323,11 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
     if (next_measure < measure_times.size()) stop = std::min(stop, measure_times[next_measure]);
     if (next_snap < snap_times.size()) stop = std::min(stop, snap_times[next_snap]);
     const double remaining = stop - sim.time;
-    // Avoid a sliver step just before a stop: stretch to it when within 1e-12 relative.
+    // Avoid a sliver step just before a stop: stretch to it when within 1e-12 relative (of the
+    // stop time itself: an absolute 1e-12 ended a run whose t_end is 2e-21 after its first step).
     sim.step(remaining);
-    if (std::abs(stop - sim.time) <= 1e-12 * std::max(1.0, std::abs(stop))) sim.time = stop;
+    const double snap = sim.defects.time_snap_absolute ? 1e-12 * std::max(1.0, std::abs(stop)) : 1e-12 * std::abs(stop);
+    if (std::abs(stop - sim.time) <= snap) sim.time = stop;
     check_state(sim);
     check_run(sim, rec.origin, params);
     invariants.after_step(sim, sim.step_count - rec.origin.steps0, sim.time >= t_end);
