@@ -1,6 +1,8 @@
-// A run's rest-frame twin for Galilean invariance: the same scene unboosted, stepped on its own
-// timesteps and compared with the run in the co-moving frame (x - V t, v - V) particle by particle,
-// at the start of every step (every block with individual timesteps) and at each measurement.
+// A run's twin for the invariance problems: the same scene unboosted and in unit scale, stepped on
+// its own timesteps and compared with the run in the co-moving frame (x - V t, v - V) and in the
+// twin's units, particle by particle, at the same dimensionless time: at the start of every step
+// (every block with individual timesteps) and at each measurement. galilean_invariance boosts the
+// run by V, scale_invariance puts it in other units.
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -9,6 +11,13 @@
 #include "verification/setup/rest_twin.hpp"
 
 namespace aprsph::verification {
+
+// Units of a run against its twin's: length L, time T, mass M (velocity L/T, energy per mass
+// (L/T)^2, density M/L^d). All 1 for galilean_invariance.
+struct Units {
+  double length = 1.0, time = 1.0, mass = 1.0;
+  double velocity() const { return length / time; }
+};
 
 // Largest differences seen, each dimensionless: positions in the twin particle's h, velocities in
 // the reference sound speed, density and internal energy relative, alpha absolute.
@@ -28,8 +37,8 @@ struct FrameDiff {
 template <int D>
 class FrameTwin : public StepModule<D> {
  public:
-  FrameTwin(std::unique_ptr<Simulation<D>> rest, const Vec<D>& velocity, double c_ref)
-      : rest_(std::move(rest), false), velocity_(velocity), c_ref_(c_ref) {}
+  FrameTwin(std::unique_ptr<Simulation<D>> rest, const Vec<D>& velocity, double c_ref, const Units& units = {})
+      : rest_(std::move(rest), false), velocity_(velocity), c_ref_(c_ref), units_(units) {}
   const char* name() const override { return "frame_twin"; }
   // The twin is a whole simulation, not in the snapshot: a resumed run could not continue it.
   bool restartable() const override { return false; }
@@ -43,7 +52,7 @@ class FrameTwin : public StepModule<D> {
   // The twin advanced to the run's time and the differences now (also kept in peak()). Const for
   // the measurement; the twin and the peak are the run's companion state.
   FrameDiff compare(const Simulation<D>& sim) const {
-    const Simulation<D>& rest = rest_.at(sim.time);
+    const Simulation<D>& rest = rest_.at(sim.time / units_.time);
     // The comparison's own wrap is the correct one, whatever defect the runs carry.
     Box<D> box = rest.box;
     box.defect_wrap_x_length = false;
@@ -57,10 +66,11 @@ class FrameTwin : public StepModule<D> {
     now.comparisons = 1;
     now.unmatched = std::labs(static_cast<long>(p.size()) - static_cast<long>(r.size()));
     std::vector<Neighbour<D>> nb;
+    const double L = units_.length, v_unit = units_.velocity(), rho_unit = units_.mass / std::pow(L, D);
     for (std::size_t i = 0; i < p.size(); ++i) {
-      Vec<D> x = p.pos[i] - velocity_ * sim.time;
+      Vec<D> x = (p.pos[i] - velocity_ * sim.time) / L;
       box.wrap(x);
-      tree.gather(x, 0.5 * p.h[i], nb);
+      tree.gather(x, 0.5 * p.h[i] / L, nb);
       int j = -1;
       double best = INFINITY;
       for (const auto& n : nb) {
@@ -73,9 +83,9 @@ class FrameTwin : public StepModule<D> {
         continue;
       }
       now.dx = std::max(now.dx, std::sqrt(best) / r.h[j]);
-      now.dv = std::max(now.dv, (p.vel[i] - velocity_ - r.vel[j]).norm() / c_ref_);
-      now.drho = std::max(now.drho, std::abs(p.rho[i] / r.rho[j] - 1.0));
-      if (r.u[j] > 0.0) now.du = std::max(now.du, std::abs(p.u[i] / r.u[j] - 1.0));
+      now.dv = std::max(now.dv, ((p.vel[i] - velocity_) / v_unit - r.vel[j]).norm() / c_ref_);
+      now.drho = std::max(now.drho, std::abs(p.rho[i] / rho_unit / r.rho[j] - 1.0));
+      if (r.u[j] > 0.0) now.du = std::max(now.du, std::abs(p.u[i] / (v_unit * v_unit) / r.u[j] - 1.0));
       now.dalpha = std::max(now.dalpha, std::abs(p.alpha[i] - r.alpha[j]));
     }
     peak_.keep_max(now);
@@ -84,6 +94,7 @@ class FrameTwin : public StepModule<D> {
 
   const FrameDiff& peak() const { return peak_; }
   const Vec<D>& velocity() const { return velocity_; }
+  const Units& units() const { return units_; }
   // The rest-frame twin advanced to time t.
   const Simulation<D>& rest_at(double t) const { return rest_.at(t); }
 
@@ -91,6 +102,7 @@ class FrameTwin : public StepModule<D> {
   RestTwin<D> rest_;
   Vec<D> velocity_;
   double c_ref_;
+  Units units_;
   mutable FrameDiff peak_;
 };
 
