@@ -61,6 +61,34 @@ void setup(const ParamSet& ps, Simulation<D>& sim, bool fresh) {
   });
 }
 
+// Points of the lattice of setup() inside |x| < R (exactly as the set-up keeps them), counted per row:
+// a row at transverse offset q (in spacings, squared q2) keeps |i + 1/2 - n/2| < sqrt(n^2/4 - q2).
+long lattice_count(long nx, int dim) {
+  const double half = 0.5 * static_cast<double>(nx);
+  auto row = [&](double q2) {
+    long c = 0;
+    for (long i = 0; i < nx; ++i) {
+      const double x = i + 0.5 - half;
+      if (x * x + q2 < half * half) ++c;
+    }
+    return c;
+  };
+  if (dim == 1) return row(0.0);
+  long total = 0;
+  for (long j = 0; j < nx; ++j) {
+    const double y = j + 0.5 - half;
+    if (dim == 2) {
+      total += row(y * y);
+      continue;
+    }
+    for (long k = 0; k < nx; ++k) {
+      const double z = k + 0.5 - half;
+      if (y * y + z * z < half * half) total += row(y * y + z * z);
+    }
+  }
+  return total;
+}
+
 // Radial profile quantities of one snapshot against the exact solution.
 template <int D>
 Measurement measure(const ParamSet& ps, const Simulation<D>& sim, int) {
@@ -181,7 +209,7 @@ APRSPH_PROBLEM(noh) {
     if (dim == 2) ps.set_default_unless_set("nx", 128L);
     if (dim == 3) ps.set_default_unless_set("nx", 40L);
   };
-  p.particle_estimate = [](const ParamSet& ps, int dim) { return std::pow(static_cast<double>(ps.integer("nx")), dim); };
+  p.particle_estimate = [](const ParamSet& ps, int dim) { return static_cast<double>(lattice_count(ps.integer("nx"), dim)); };
   p.bind([](const ParamSet& ps, auto& sim, bool fresh) { setup(ps, sim, fresh); },
          [](const ParamSet& ps, const auto& sim, int k) { return measure(ps, sim, k); });
   p.runs = runs;

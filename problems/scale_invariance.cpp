@@ -35,8 +35,10 @@ Units units_of(const ParamSet& ps, int dim) {
   return {s, s * s, std::pow(s, dim + 1)};
 }
 
-// The host's t_end is the scene's in the scaled units, unless the user set it.
+// The host's t_end is the scene's in the scaled units, unless the user set it; in 3D the scene is
+// the Sod tube at nx 32 (its own 3D default, 64, with its twin is 4x past a minute on two cores).
 void scaled_end(ParamSet& ps, int dim) {
+  if (dim == 3 && ps.text("scene") == "sod_shock") ps.set_default_unless_set("scene_set", std::string("nx=32"));
   const Scene scene = make_scene(ps);
   ps.set_default_unless_set("t_end", scene.params.real("t_end") * units_of(ps, dim).time);
 }

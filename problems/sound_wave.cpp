@@ -292,8 +292,9 @@ RunSpec apr_run(long dim, long nx, long levels, const std::string& mode, double 
 // 1e-5, 1e-4 and 1e-3, not proportional to the wave. At 1e-3 (this run) the zone's noise is 0.17
 // of the amplitude, and the reflection after five periods, 2.7e-2, is five times the 5.2e-3 of one
 // period: each pass reflects in phase with the last in the periodic box, so the reflections add.
-// The one-period figure depends on the amplitude a little too (9.1e-3, 3.67e-3, 5.2e-3 at 1e-5,
-// 1e-4, 1e-3): the gated 3.67e-3 at 1e-4 is a regression gate, 5.2e-3 the cleaner estimate.
+// With the h ramp's depth bisected to w/4096 only (until scale_invariance found it) the one-period
+// figure depended on the amplitude (9.1e-3, 3.67e-3, 5.2e-3 at 1e-5, 1e-4, 1e-3): the depth's steps
+// were wider than the smaller waves' displacement. With the depth to round-off it is 5.27e-3 at 1e-4.
 RunSpec apr_run_amp1e3(long dim, long nx, double periods) {
   RunSpec r = apr_run(dim, nx, 1, "refine", periods);
   r.label += "_amp1e-3";
@@ -382,18 +383,17 @@ APRSPH_PROBLEM(sound_wave) {
        "phase speed in the invariants) is damping and nonlinear residue: measured 2.5e-4 (3.0e-4 after five "
        "periods; 1.2e-3 with the continuum c); bound 4x; a 5% kernel-gradient error gives 6.1e-3",
        {"kernel_norm", "break_symmetry"}},
-      {"reflection_apr_1d_l1", "reflection", "d1_n64_apr_l1", CheckKind::near_baseline, 0.25, 3.669e-3, st,
+      {"reflection_apr_1d_l1", "reflection", "d1_n64_apr_l1", CheckKind::near_baseline, 0.2, 5.271e-3, st,
        "left-going fundamental after one period over the amplitude sent, APR noise subtracted (twin at "
-       "rest): measured 3.67e-3 with the defaults (5.10e-3 with separation-only relaxation at gradient limit "
-       "0.1, 7.8e-3 with a translation that followed the wave's own gradient, 4.27e-4 with number-density h: "
-       "the h ramp and the children's viscosity trade reflection for the 5.7x smaller blip), 15x the uniform "
-       "floor 2.5e-4 and within the issue's 1%; a regression gate within 25% of 3.669e-3 (deterministic run; "
-       "both ways, so an improvement is reviewed too); an asymmetric split gives 5.23e-3, an asymmetric force "
-       "8.8e-2, translating the pairs along the wave's own gradient too 5.19e-3 (a 5% kernel-gradient error, "
-       "4.45e-3, stays within it, so it is not claimed)",
+       "rest): measured 5.27e-3 with the defaults (3.67e-3 with the h ramp's depth bisected to w/4096 only, "
+       "whose steps, 3e-5 wavelengths, were wider than the wave's displacement, so h_scale ignored the wave; "
+       "4.27e-4 with number-density h: the h ramp and the children's viscosity trade reflection for the 5.7x "
+       "smaller blip), 21x the uniform floor 2.5e-4 and within the issue's 1%; a regression gate within 20% of "
+       "5.271e-3 (deterministic run; both ways, so an improvement is reviewed too); an asymmetric split gives "
+       "3.44e-3, an asymmetric force 8.6e-2, translating the pairs along the wave's own gradient too 7.23e-3",
        {"apr_asymmetric_split", "break_symmetry", "apr_relax_no_reference"}},
       {"transmission_loss_apr_1d_l1", "transmission_loss", "d1_n64_apr_l1", CheckKind::below, 0.015, 0.0, st,
-       "right-going fundamental lost after two crossings, 1 - T: measured 7.3e-3 (uniform lattice 2.4e-3: the "
+       "right-going fundamental lost after two crossings, 1 - T: measured 6.7e-3 (uniform lattice 2.4e-3: the "
        "children start at alpha_max and the zone's noise raises the switch); bound 0.015 (T above 0.985); "
        "constant alpha = 1 loses 6.6e-2",
        {"no_viscosity_switch"}},

@@ -128,6 +128,7 @@ const std::map<std::string, std::string>& table() {
       {"ring.r0", "length"},
       {"ring.seed", "-"},
       {"ring.tau0", "1"},
+      {"scale", "1"},  // s: the run's units are length s, time s^2, mass s^(dim+1)
       {"scene", "-"},
       {"scene_set", "-"},
       {"shear_viscosity", "-"},
