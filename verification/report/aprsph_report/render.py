@@ -15,6 +15,7 @@ from .load import LoadError, load_snapshot
 
 FIELDS = ("density", "velocity", "level")
 PIXELS = 256
+LOG_RANGE = 100.0  # a 1D density profile whose max/min exceeds this is drawn on a log axis
 # SPLASH's minimum smoothing length on a grid, half a pixel, so every particle reaches a pixel centre
 # (Price 2007, PASA 24, 159), as in the report's disc images (disc.H_MIN_PIXELS).
 H_MIN_PIXELS = 0.5
@@ -149,6 +150,10 @@ def render(path, out, field="density", mode="slice", z=None, pixels=PIXELS):
             art = ax.scatter(pos[:, 0], value, s=6, **({} if colour is None else {"c": colour, "cmap": "viridis"}))
             ax.set_xlabel("x")
             ax.set_ylabel({"density": "density", "velocity": "|v|", "level": "refinement level"}[field])
+            # Densities spanning more than a hundredfold (LeBlanc's tube: 1e3) on a log axis, or the
+            # low state is a line on the floor.
+            if field == "density" and value.size and value.min() > 0 and value.max() > LOG_RANGE * value.min():
+                ax.set_yscale("log")
         else:
             art = ax.scatter(pos[:, 0], pos[:, 1], c=value if lev is None else lev, s=2, cmap="viridis")
             ax.set_aspect("equal")
@@ -156,7 +161,7 @@ def render(path, out, field="density", mode="slice", z=None, pixels=PIXELS):
             ax.set_ylabel("y")
         if colour is not None or (snap.dim > 1):
             fig.colorbar(art, ax=ax, label="refinement level")
-        what = f"{snap.dim}D particles, {field}"
+        what = f"{snap.dim}D particles, {field}" + (" (log axis)" if snap.dim == 1 and ax.get_yscale() == "log" else "")
     else:
         grid, lo, hi, label = interpolate(snap, field, mode, z, pixels)
         panels = 2 if lev is not None else 1

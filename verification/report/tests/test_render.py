@@ -92,6 +92,16 @@ def test_pictures_are_written(tmp_path, dim, field, mode):
     assert line.startswith(f"wrote {out}")
 
 
+def test_a_1d_profile_across_three_decades_is_drawn_on_a_log_axis(tmp_path):
+    fields = lattice(1)
+    fields["Density"] = np.where(fields["Coordinates"][:, 0] < 0.5, 1.0, 1e-3)
+    path, out = tmp_path / "snap.h5", tmp_path / "pic.png"
+    synthetic.write_snapshot(path, 1, fields)
+    assert render.render(path, out, "density", "slice", None, 48).endswith("(log axis) (12 particles)")
+    synthetic.write_snapshot(path, 1, lattice(1))
+    assert "log axis" not in render.render(path, out, "density", "slice", None, 48)
+
+
 def test_bad_input_is_one_line(tmp_path, capsys):
     assert render.main([str(tmp_path / "missing.h5"), "--out", str(tmp_path / "x.png")]) == render.EXIT_INPUT
     assert "no such file" in capsys.readouterr().err
