@@ -89,14 +89,7 @@ Measurement measure(const ParamSet& ps, const Simulation<D>& sim, int) {
   twin->compare(sim);
   const FrameDiff& d = twin->peak();
   Measurement m;
-  m.metrics["frame_dx_max"] = d.dx;
-  m.metrics["frame_dv_max"] = d.dv;
-  m.metrics["frame_drho_max"] = d.drho;
-  m.metrics["frame_du_max"] = d.du;
-  m.metrics["frame_dalpha_max"] = d.dalpha;
-  m.metrics["frame_diff_max"] = d.max();
-  m.metrics["frame_unmatched"] = static_cast<double>(d.unmatched);
-  m.metrics["frame_comparisons"] = static_cast<double>(d.comparisons);
+  add_diff_metrics(m.metrics, "frame", d);
   // Edge crossings per axis of a particle over the run: |V| t / |L| (the same on every axis).
   double diag = 0.0;
   for (int k = 0; k < D; ++k) diag += sim.box.length(k) * sim.box.length(k);

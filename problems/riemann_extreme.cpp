@@ -18,7 +18,6 @@
 // outwards in the lab frame at |v| - c = 1.25, so they never reach the tube's interior).
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
 
 #include "reference/analytic/riemann.hpp"
@@ -199,18 +198,12 @@ Measurement measure(const ParamSet& ps, const Simulation<1>& sim, int) {
   return m;
 }
 
-std::string exact_text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
 // A run states its case's gamma, end time and mass ratio itself, so no default moves it.
 RunSpec run(const std::string& cs, long nx, std::vector<std::string> more = {}, const std::string& suffix = "") {
   const Case c = case_named(cs);
   RunSpec r{cs + "_n" + std::to_string(nx) + suffix, cs, static_cast<double>(nx),
-            {"case=" + cs, "nx=" + std::to_string(nx), "gamma=" + exact_text(c.gamma), "t_end=" + exact_text(c.t_end),
-             "mass_ratio=" + exact_text(c.mass_ratio)}};
+            {"case=" + cs, "nx=" + std::to_string(nx), "gamma=" + ParamSet::value_text(c.gamma), "t_end=" + ParamSet::value_text(c.t_end),
+             "mass_ratio=" + ParamSet::value_text(c.mass_ratio)}};
   r.overrides.insert(r.overrides.end(), more.begin(), more.end());
   return r;
 }

@@ -10,7 +10,6 @@
 // state is rounded once at the set-up (s is not a power of two) and each run sums its own order.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <memory>
 
 #include "verification/problem.hpp"
@@ -67,22 +66,10 @@ Measurement measure(const ParamSet&, const Simulation<D>& sim, int) {
   twin->compare(sim);
   const FrameDiff& d = twin->peak();
   Measurement m;
-  m.metrics["scale_dx_max"] = d.dx;
-  m.metrics["scale_dv_max"] = d.dv;
-  m.metrics["scale_drho_max"] = d.drho;
-  m.metrics["scale_du_max"] = d.du;
-  m.metrics["scale_dalpha_max"] = d.dalpha;
+  add_diff_metrics(m.metrics, "scale", d);
   // A particle without its twin (another level, or none within h/2) counts as a difference of 1.
   m.metrics["scale_diff_max"] = std::max(d.max(), d.unmatched > 0 ? 1.0 : 0.0);
-  m.metrics["scale_unmatched"] = static_cast<double>(d.unmatched);
-  m.metrics["scale_comparisons"] = static_cast<double>(d.comparisons);
   return m;
-}
-
-std::string exact_text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
 }
 
 // A run states the scaled t_end itself, so no default moves it.
@@ -91,8 +78,8 @@ RunSpec run(const std::string& label, const std::string& scene, long dim, const 
   return {label,
           scene + "_" + std::to_string(dim) + "d",
           s,
-          {"scene=" + scene, "dim=" + std::to_string(dim), "scene_set=" + set + ";t_end=" + exact_text(t_end),
-           "scale=" + exact_text(s), "t_end=" + exact_text(t_end * s * s), "h_tolerance=1e-13"}};
+          {"scene=" + scene, "dim=" + std::to_string(dim), "scene_set=" + set + ";t_end=" + ParamSet::value_text(t_end),
+           "scale=" + ParamSet::value_text(s), "t_end=" + ParamSet::value_text(t_end * s * s), "h_tolerance=1e-13"}};
 }
 
 std::vector<RunSpec> runs(Tier t) {

@@ -6,7 +6,9 @@
 #pragma once
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <memory>
+#include <string>
 
 #include "verification/setup/rest_twin.hpp"
 
@@ -33,6 +35,19 @@ struct FrameDiff {
     comparisons += o.comparisons;
   }
 };
+
+// The metrics of a twin comparison, prefix_dx_max ... prefix_diff_max, prefix_unmatched and
+// prefix_comparisons (galilean_invariance: "frame", scale_invariance: "scale").
+inline void add_diff_metrics(std::map<std::string, double>& m, const std::string& prefix, const FrameDiff& d) {
+  m[prefix + "_dx_max"] = d.dx;
+  m[prefix + "_dv_max"] = d.dv;
+  m[prefix + "_drho_max"] = d.drho;
+  m[prefix + "_du_max"] = d.du;
+  m[prefix + "_dalpha_max"] = d.dalpha;
+  m[prefix + "_diff_max"] = d.max();
+  m[prefix + "_unmatched"] = static_cast<double>(d.unmatched);
+  m[prefix + "_comparisons"] = static_cast<double>(d.comparisons);
+}
 
 template <int D>
 class FrameTwin : public StepModule<D> {
