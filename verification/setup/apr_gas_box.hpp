@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "verification/metrics/apr_blip.hpp"
+#include "verification/metrics/apr_ledger.hpp"
 #include "verification/setup/apr_params.hpp"
 #include "verification/setup/find_module.hpp"
 #include "verification/setup/lattice.hpp"
@@ -41,7 +42,8 @@ void gas_box_lattice(const ParamSet& ps, const std::function<void(const Vec<D>&)
 }
 
 template <int D>
-void setup_gas_box(const ParamSet& ps, Simulation<D>& sim, bool fresh) {
+void setup_gas_box(const ParamSet& ps, Simulation<D>& sim, bool fresh,
+                   const std::function<void(Simulation<D>&)>& more_probes = {}) {
   sim.box.lo = Vec<D>::Zero();
   sim.box.hi = Vec<D>::Ones();
   sim.box.periodic.fill(true);
@@ -56,9 +58,10 @@ void setup_gas_box(const ParamSet& ps, Simulation<D>& sim, bool fresh) {
     });
   }
   const Box<D> box = sim.box;
-  // The probe goes first, so it samples densities that belong to the positions (before a split).
+  // The probes go first, so they sample densities that belong to the positions (before a split).
   sim.add_module(std::make_unique<BlipProbe<D>>([ps, box](double t) { return apr_centre_at<D>(ps, box, t); },
                                                 apr_radii(ps), [rho0](const Vec<D>&, double) { return rho0; }));
+  if (more_probes) more_probes(sim);
   add_apr_module(ps, sim);
 }
 
@@ -109,24 +112,7 @@ Measurement measure_gas_box(const ParamSet& ps, const Simulation<D>& sim) {
   double n0 = 1.0;
   for (int k = 0; k < D; ++k) n0 *= ps.integer("nx");
   r["count_balance"] = std::abs(p.size() - n_exp) / std::max(1.0, std::abs(n_exp - n0));
-  if (const Apr<D>* apr = find_module<Apr>(sim)) {
-    const AprLedger& t = apr->ledger().totals();
-    double e = 0.0;
-    for (std::size_t i = 0; i < p.size(); ++i) e += p.mass[i] * (0.5 * p.vel[i].squaredNorm() + p.u[i]);
-    double dp = 0.0;
-    for (double v : t.d_momentum) dp += v * v;
-    r["apr_splits"] = static_cast<double>(t.splits);
-    r["apr_merges"] = static_cast<double>(t.merges);
-    r["ledger_mass"] = std::abs(t.d_mass) / mass;
-    r["ledger_momentum"] = std::sqrt(dp) / (mass * c);
-    r["ledger_energy"] = std::abs(t.d_energy()) / e;
-    // Per split/merge event, and the largest change of any single update.
-    const double events = std::max(1.0, static_cast<double>(t.splits + t.merges));
-    r["ledger_energy_per_event"] = r["ledger_energy"] / events;
-    r["ledger_energy_max_update"] = apr->ledger().max_abs_d_energy() / e;
-    // splits - merges must equal the change in particle count exactly.
-    r["ledger_count_error"] = std::abs(static_cast<double>(p.size()) - n0 - (t.splits - t.merges));
-  }
+  add_apr_ledger_metrics(sim, c, n0, r);
   return m;
 }
 
