@@ -76,24 +76,28 @@ inline void declare_apr_params(ParamSet& p, long levels = 0, double radius = 0.2
 inline bool apr_on(const ParamSet& p) { return p.integer("apr.levels") > 0; }
 
 // An upper bound on the particle count with the zone refined (for the size check before a run):
-// `n` particles, at most `max_number_density` per unit volume, in a box with these side lengths;
-// every particle within the outermost shell's radius plus the merge buffer (children merge only
-// beyond it) plus one mean spacing (a lattice's points in a ball exceed its volume times the
-// density by up to a row) split down to the finest level, 2^(dim levels) each; the zone's volume
-// is its ball's, or its bounding box's clipped to the box, whichever is smaller. A derefined
-// zone only removes particles.
+// `n` particles, at most `max_number_density` per unit volume, in a box with these side lengths.
+// A split makes two children, so a particle within the boundary of level k (radius R_k, the
+// outermost k = 1) is at most 2^k particles; each boundary is widened by the merge buffer
+// (children merge only beyond it) plus one mean spacing (a lattice's points in a ball exceed its
+// volume times the density by up to a row), and a ball's volume is clipped to the box. Summed over
+// the nested balls: n + sum_k N(R_k) (2^k - 2^(k-1)). A derefined zone only removes particles.
 inline double apr_count_bound(const ParamSet& p, double n, double max_number_density, const std::vector<double>& lengths) {
   if (!apr_on(p) || p.text("apr.mode") == "derefine") return n;
   const int dim = static_cast<int>(lengths.size());
   const long levels = p.integer("apr.levels");
   const double spacing = std::pow(max_number_density, -1.0 / dim);
-  const double r = p.real("apr.radius") + (levels - 1) * p.real("apr.shell_width") + p.real("apr.buffer") + spacing;
   const double pi = std::acos(-1.0);
-  const double ball = dim == 1 ? 2 * r : dim == 2 ? pi * r * r : 4.0 / 3.0 * pi * r * r * r;
-  double clipped = 1.0;
-  for (double l : lengths) clipped *= std::min(2 * r, l);
-  const double in_zone = std::min(n, std::min(ball, clipped) * max_number_density);
-  return n + in_zone * (std::pow(2.0, dim * levels) - 1.0);
+  double total = n;
+  for (long k = 1; k <= levels; ++k) {
+    const double r =
+        p.real("apr.radius") + (levels - k) * p.real("apr.shell_width") + p.real("apr.buffer") + spacing;
+    const double ball = dim == 1 ? 2 * r : dim == 2 ? pi * r * r : 4.0 / 3.0 * pi * r * r * r;
+    double clipped = 1.0;
+    for (double l : lengths) clipped *= std::min(2 * r, l);
+    total += std::min(n, std::min(ball, clipped) * max_number_density) * std::ldexp(1.0, static_cast<int>(k) - 1);
+  }
+  return total;
 }
 
 // Defaults that depend on other parameters, applied before a run (execute_run); a value the user
