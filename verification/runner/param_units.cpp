@@ -49,6 +49,7 @@ const std::map<std::string, std::string>& table() {
       {"c_point_mass", "1"},
       {"c_visc", "1"},
       {"case", "-"},
+      {"crossing", "-"},
       {"cbd.bulk_vx", "velocity"},
       {"cbd.floor", "Sigma0"},
       {"cbd.r_cav", "binary.a"},
