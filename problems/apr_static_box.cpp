@@ -5,6 +5,7 @@
 // with the background noise far from the boundary, velocity noise and the conservation ledger.
 // Split children relax by pressure forces; what they radiate is the noise. Run >= 10 sound
 // crossings of the zone (diameter 0.5, c_s = 1: t = 5) in 1D; 2D/3D smoke runs are shorter.
+#include "verification/metrics/noise_trend.hpp"
 #include "verification/problem.hpp"
 #include "verification/setup/apr_gas_box.hpp"
 
@@ -85,6 +86,10 @@ std::vector<RunSpec> runs(Tier t) {
                          run("d1_l1_derefine", 1, 128, 1, "derefine", 5.0),
                          run("d2_l1_refine", 2, 24, 1, "refine", 1.0),
                          run("d3_l1_refine", 3, 10, 1, "refine", 0.3, "apr", global)};
+  // Long-run stability: 10^5 global steps (t ~ 226 in 1D, hundreds of sound crossings of the zone;
+  // 3D 10^3 in the full tier), the noise's trend over the run's quarters.
+  const std::vector<std::string> long_run{"individual_timesteps=false", "max_steps=100000"};
+  v.push_back(run("d1_l1_long", 1, 64, 1, "refine", 1e5, "apr_long", long_run));
   if (t == Tier::smoke) return v;
   v.push_back(run("d2_l1_derefine", 2, 32, 1, "derefine", 5.0));
   v.push_back(run("d2_l3_refine", 2, 24, 3, "refine", 2.0));
@@ -97,7 +102,26 @@ std::vector<RunSpec> runs(Tier t) {
     v.push_back(run("remedy_" + name + "_d2", 2, 32, 1, "refine", 5.0, "remedy_" + name + "_2d", o));
   }
   v.push_back(run("d3_l1_refine_n24", 3, 24, 1, "refine", 5.0));
+  v.push_back(run("d3_l1_long", 3, 10, 1, "refine", 1e5, "apr_long", long_run));  // 19 min on one core
   return v;
+}
+
+// The gas box with the noise trend over the run's quarters (metrics/noise_trend.hpp).
+template <int D>
+void setup(const ParamSet& ps, Simulation<D>& sim, bool fresh) {
+  setup_gas_box<D>(ps, sim, fresh, [&ps](Simulation<D>& s) {
+    const Box<D> box = s.box;
+    s.add_module(std::make_unique<NoiseTrend<D>>([ps, box](double t) { return apr_centre_at<D>(ps, box, t); },
+                                                 apr_radii(ps), ps.real("rho0"), ps.real("cs0"), ps.real("t_end"),
+                                                 ps.integer("max_steps")));
+  });
+}
+
+template <int D>
+Measurement measure(const ParamSet& ps, const Simulation<D>& sim) {
+  Measurement m = measure_gas_box(ps, sim);
+  if (const NoiseTrend<D>* trend = find_module<NoiseTrend>(sim)) trend->add_metrics(m.metrics);
+  return m;
 }
 
 }  // namespace
@@ -113,9 +137,12 @@ APRSPH_PROBLEM(apr_static_box) {
     if (dim == 3) ps.set_default_unless_set("nx", 16L);
   };
   bind_gas_box(p);
+  p.bind([](const ParamSet& ps, auto& sim, bool fresh) { setup(ps, sim, fresh); },
+         [](const ParamSet& ps, const auto& sim, int) { return measure(ps, sim); },
+         [](const ParamSet& ps, const auto& sim) { return apr_zone_info(ps, sim); });
   p.runs = runs;
   const std::vector<Tier> st{Tier::smoke, Tier::standard, Tier::full};
-  const std::string asym = "apr_asymmetric_split";
+    const std::string asym = "apr_asymmetric_split";
   // Blip thresholds are regression gates at ~1.3x the measured value with the default remedies
   // (h ramp with mass-based h, peak gradient in 1D, child relaxation with translation, 0.5 r_nn
   // children, merge buffer), or the 1% where that is met with room (3D). The 1% is met in
@@ -176,6 +203,22 @@ APRSPH_PROBLEM(apr_static_box) {
        "children: largest over the run measured 2.64e-5, as at the end (bound 1.33x; 4.4e-5 with separation-only relaxation, 3.2e-5 with "
        "number-density h, 7.0e-5 with mass-based h alone); asymmetric split 8.0e-5",
        {asym}},
+      {"momentum_d1_long", "momentum_drift_max", "d1_l1_long", CheckKind::conservation_bound, 1e-12, 0.0, st,
+       "10^5 global steps: momentum stays at round-off, largest over the run 3.8e-16 of M c_s; an asymmetric pair "
+       "force gives 1.2e-7",
+       {"break_symmetry"}},
+      {"com_d1_long", "com_drift", "d1_l1_long", CheckKind::conservation_bound, 1e-10, 0.0, st,
+       "the centre of mass over 10^5 steps: 2.3e-12 spacings; an asymmetric split moves it 0.125", {asym}},
+      {"energy_d1_long", "energy_drift_max", "d1_l1_long", CheckKind::near_baseline, 0.1, 5.437e-3, st,
+       "total energy over 10^5 steps (t = 226) grows linearly after the first ~1000, 2.4e-5 per unit time, to "
+       "5.44e-3: the h ramp's, whose h is not the one the density sum constrains (ramp off: 6.2e-4); within 10%, "
+       "both ways; doubled conductivity gives 3.2e-3, half the viscosity 6.4e-3, alpha_max everywhere 4.4e-7",
+       {"conductivity_double", "viscosity_half", "no_viscosity_switch"}},
+      {"v_noise_growth_d1_long", "v_noise_growth", "d1_l1_long", CheckKind::below, 1.05, 0.0, st,
+       "mean rms speed of the last quarter of 10^5 steps over the second quarter's: measured 0.994 (0.42% of c_s "
+       "throughout; the band's rms blip 1.039, reported): the noise neither grows nor decays; an asymmetric pair "
+       "force gives 1.097",
+       {"break_symmetry"}},
       invariant_check("mass", "d1_l1_refine", st,
                       "every particle's mass times 2^level is the lattice's mass m0, exactly (halving and the sum "
                       "of two siblings are exact in binary), every particle every 10 steps: 0 violations; children "
