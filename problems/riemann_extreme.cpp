@@ -16,6 +16,10 @@
 // fixed wall particles (one kernel radius) at both ends where the gas beside them is at rest, open
 // ends for the 123 problem, whose gas leaves the tube at +-2 (the free ends' rarefactions move
 // outwards in the lab frame at |v| - c = 1.25, so they never reach the tube's interior).
+// In 2D and 3D the tube is a cubic lattice `ny` spacings across, periodic across (sod_shock's 3D
+// question: what the transverse lattice does to a planar shock); only equal spacings on both sides
+// tile one cross-section, so Toro's test 3 and the 123 problem (equal densities, equal masses) run
+// there and LeBlanc (spacing ratio 10^(1/dim) at its mass ratio 100) stays 1D.
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -24,6 +28,7 @@
 #include "verification/metrics/norms.hpp"
 #include "verification/problem.hpp"
 #include "verification/setup/alpha_start.hpp"
+#include "verification/setup/lattice.hpp"
 
 namespace {
 
@@ -54,13 +59,16 @@ void declare(ParamSet& p) {
             ParamSet::one_of({"leblanc", "toro3", "double_rarefaction"}));
   p.declare("nx", 1000L, "particles in the left state", ParamSet::in_range(8, 1 << 24));
   p.declare("mass_ratio", 1.0, "particle mass left over right (default: the case's own)", ParamSet::greater_than(0.0));
+  p.declare("ny", 10L, "2D and 3D: lattice spacings across the tube (periodic across)", ParamSet::in_range(1, 4096));
   declare_alpha_start(p);
   p.set_default("n_snapshots", 0L);
 }
 
-// The case's gamma, end time and mass ratio unless the user set them.
-void case_defaults(ParamSet& ps, int) {
+// The case's gamma, end time and mass ratio unless the user set them; in 2D and 3D a shorter tube
+// (400 and 80 spacings on the left; 8000 and 16000 particles with the 10 across).
+void case_defaults(ParamSet& ps, int dim) {
   const Case c = case_named(ps.text("case"));
+  if (dim > 1) ps.set_default_unless_set("nx", dim == 2 ? 400L : 80L);
   ps.set_default_unless_set("gamma", c.gamma);
   ps.set_default_unless_set("t_end", c.t_end);
   ps.set_default_unless_set("mass_ratio", c.mass_ratio);
@@ -71,6 +79,8 @@ struct Layout {
   double dx_l, dx_r, m_l, m_r;
 };
 
+// The lattices along x; in 2D and 3D each particle's mass is its 1D mass times the cross-section
+// cell dx_l^(dim-1) (the spacings must agree, checked in setup).
 Layout layout(const ParamSet& ps, const Case& c) {
   Layout l;
   l.n_l = ps.integer("nx");
@@ -83,25 +93,76 @@ Layout layout(const ParamSet& ps, const Case& c) {
   return l;
 }
 
-void setup(const ParamSet& ps, Simulation<1>& sim, bool fresh) {
+// Lattice rows across the tube: 1 in 1D, ny^(dim-1) otherwise.
+double rows_across(const ParamSet& ps, int dim) { return std::pow(static_cast<double>(ps.integer("ny")), dim - 1); }
+
+template <int D>
+void setup(const ParamSet& ps, Simulation<D>& sim, bool fresh) {
   const Case c = case_named(ps.text("case"));
+  const Layout l = layout(ps, c);
+  const long ny = ps.integer("ny");
   sim.box.lo[0] = c.x_lo;
   sim.box.hi[0] = c.x_hi;
-  if (!fresh) return;
-  const Layout l = layout(ps, c);
+  for (int k = 1; k < D; ++k) {
+    sim.box.lo[k] = 0.0;
+    sim.box.hi[k] = static_cast<double>(ny) * l.dx_l;
+    sim.box.periodic[k] = true;
+  }
+  if constexpr (D > 1)
+    if (std::abs(l.dx_r / l.dx_l - 1.0) > 1e-9)
+      throw InputError("case '" + ps.text("case") + "' in " + std::to_string(D) +
+                       "D needs equal lattice spacings on both sides (mass_ratio = rho_left / rho_right), not " +
+                       ParamSet::value_text(ps.real("mass_ratio")));
   const double gamma = ps.real("gamma"), support = kernels::support_radius(sim.hydro.kernel);
+  if constexpr (D > 1) {
+    // The thinnest gas of the solution sets the largest h, (rho_side / rho_min)^(1/dim) spacings;
+    // its kernel must fit in half the periodic cross-section (else h is capped and rho is wrong).
+    const reference::RiemannSolution exact(c.left, c.right, gamma, c.x0);
+    const double rho_min = std::min({c.left.rho, c.right.rho, exact.rho_star_left(), exact.rho_star_right()});
+    const double h_big = sim.hydro.h_fact * std::pow(std::max(c.left.rho, c.right.rho) / rho_min, 1.0 / D);
+    const long ny_min = static_cast<long>(std::ceil(2.0 * support * h_big));
+    if (ny < ny_min)
+      throw InputError("parameter 'ny' = " + std::to_string(ny) + " is too narrow for case '" + ps.text("case") +
+                       "': h reaches " + ParamSet::value_text(h_big) + " spacings where rho falls to " +
+                       ParamSet::value_text(rho_min) + ", so the tube must be at least " + std::to_string(ny_min) +
+                       " across");
+  }
+  if (!fresh) return;
   const double alpha0 = alpha_start(ps, sim.hydro);
+  const double cell = std::pow(l.dx_l, D - 1);  // the cross-section each particle stands for
   auto add_side = [&](double lo, long count, double dx, double m, const reference::RiemannState& s) {
     const double h = sim.hydro.h_fact * dx, u = s.p / ((gamma - 1.0) * s.rho), wall = support * h;
-    for (long i = 0; i < count; ++i) {
-      const double x = lo + (i + 0.5) * dx;
-      const bool fixed = c.walls && (x < c.x_lo + wall || x > c.x_hi - wall);
-      sim.particles.append(Vec<1>(x), Vec<1>(s.v), m, h, u, fixed);
+    std::array<int, D> n;
+    n.fill(static_cast<int>(ny));
+    n[0] = static_cast<int>(count);
+    Vec<D> corner = sim.box.lo;
+    corner[0] = lo;
+    lattice_points<D>(corner, n, Vec<D>::Constant(dx), false, [&](const Vec<D>& x) {
+      const bool fixed = c.walls && (x[0] < c.x_lo + wall || x[0] > c.x_hi - wall);
+      Vec<D> v = Vec<D>::Zero();
+      v[0] = s.v;
+      sim.particles.append(x, v, m * cell, h, u, fixed);
       sim.particles.alpha.back() = alpha0;
-    }
+    });
   };
   add_side(c.x_lo, l.n_l, l.dx_l, l.m_l, c.left);
   add_side(c.x0, l.n_r, l.dx_r, l.m_r, c.right);
+}
+
+// 2D and 3D: the x-sorted profile averaged over slabs one lattice spacing thick, so the crossings
+// below see the tube's mean, not one row's noise.
+std::vector<std::pair<double, double>> column_means(const std::vector<std::pair<double, double>>& profile, double dx) {
+  std::vector<std::pair<double, double>> out;
+  std::size_t k = 0;
+  while (k < profile.size()) {
+    const double x_end = profile[k].first + dx;
+    double sx = 0.0, sr = 0.0;
+    std::size_t j = k;
+    for (; j < profile.size() && profile[j].first < x_end; ++j) sx += profile[j].first, sr += profile[j].second;
+    out.push_back({sx / static_cast<double>(j - k), sr / static_cast<double>(j - k)});
+    k = j;
+  }
+  return out;
 }
 
 // Position where the particles' density, in x order, first crosses `level` between a and b.
@@ -115,7 +176,8 @@ double crossing(const std::vector<std::pair<double, double>>& profile, double a,
   return NAN;
 }
 
-Measurement measure(const ParamSet& ps, const Simulation<1>& sim, int) {
+template <int D>
+Measurement measure(const ParamSet& ps, const Simulation<D>& sim, int) {
   const Case c = case_named(ps.text("case"));
   const double gamma = ps.real("gamma"), t = sim.time;
   const reference::RiemannSolution exact(c.left, c.right, gamma, c.x0);
@@ -130,7 +192,7 @@ Measurement measure(const ParamSet& ps, const Simulation<1>& sim, int) {
     const double x = p.pos[i][0];
     const auto ex = exact.sample(x, t);
     rho[i] = p.rho[i], rho_ref[i] = ex.rho;
-    v[i] = p.vel[i][0], v_ref[i] = ex.v;
+    v[i] = p.vel[i][0], v_ref[i] = ex.v;  // the transverse velocities are noise, reported as v_perp
     pr[i] = sim.hydro.eos.pressure(p.rho[i], p.u[i]), pr_ref[i] = ex.p;
     u[i] = p.u[i], u_ref[i] = ex.u;
     log_rho[i] = std::log10(p.rho[i]), log_rho_ref[i] = std::log10(ex.rho);
@@ -138,6 +200,7 @@ Measurement measure(const ParamSet& ps, const Simulation<1>& sim, int) {
     if (mask[i]) profile.push_back({x, p.rho[i]}), rho_min = std::min(rho_min, p.rho[i]), u_min = std::min(u_min, p.u[i]);
   }
   std::sort(profile.begin(), profile.end());
+  if constexpr (D > 1) profile = column_means(profile, layout(ps, c).dx_l);
   Measurement m;
   m.metrics["rho_l1"] = error_norms(rho, rho_ref, mask).l1;
   m.metrics["log_rho_l1"] = error_norms(log_rho, log_rho_ref, mask).l1;
@@ -146,6 +209,13 @@ Measurement measure(const ParamSet& ps, const Simulation<1>& sim, int) {
   m.metrics["u_l1"] = error_norms(u, u_ref, mask).l1;
   m.metrics["rho_min"] = rho_min;
   m.metrics["u_min"] = u_min;
+  if constexpr (D > 1) {
+    double s2 = 0.0;
+    long k = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (mask[i]) s2 += p.vel[i].squaredNorm() - p.vel[i][0] * p.vel[i][0], ++k;
+    m.metrics["v_perp_rms"] = k > 0 ? std::sqrt(s2 / k) : 0.0;
+  }
   const double support = kernels::support_radius(sim.hydro.kernel);
   const std::vector<double> s = exact.wave_speeds();
   if (exact.right_wave() == reference::WaveKind::kShock) {
@@ -167,7 +237,8 @@ Measurement measure(const ParamSet& ps, const Simulation<1>& sim, int) {
     // geometric mean of the two star densities; and the internal-energy overshoot and density
     // undershoot over the star region (its two sides' u* and rho* bound the exact solution there).
     const double x_c = c.x0 + exact.v_star() * t, x_tail = c.x0 + s[1] * t;
-    const double h_star = sim.hydro.h_fact * layout(ps, c).m_r / exact.rho_star_right();
+    const double h_star =
+        sim.hydro.h_fact * std::pow(layout(ps, c).m_r * std::pow(layout(ps, c).dx_l, D - 1) / exact.rho_star_right(), 1.0 / D);
     const double xc_num =
         crossing(profile, x_tail, x_s - support * h_star, std::sqrt(exact.rho_star_left() * exact.rho_star_right()));
     m.metrics["contact_position"] = xc_num;
@@ -219,18 +290,32 @@ std::vector<RunSpec> runs(Tier t) {
   no_cond.variant = "leblanc_no_conductivity", its.variant = "toro3_individual",
   its_nolim.variant = "toro3_individual_no_limiter";
   no_cond.expect_failure = its_nolim.expect_failure = true;
+  // Toro's test 3 in 2D and 3D: a tube 10 spacings across (8000 particles at 400 in 2D).
+  auto tube = [](int dim, long nx) {
+    RunSpec r = run("toro3", nx, {"dim=" + std::to_string(dim)}, "_d" + std::to_string(dim));
+    r.variant = "toro3_" + std::to_string(dim) + "d";
+    return r;
+  };
   std::vector<RunSpec> v{run("leblanc", 500),           no_cond, run("toro3", 400), its, its_nolim,
-                         run("double_rarefaction", 400), run("double_rarefaction", 800)};
+                         run("double_rarefaction", 400), run("double_rarefaction", 800), tube(2, 200), tube(3, 40)};
   if (t != Tier::smoke) {
     v.push_back(run("leblanc", 1000));
     v.push_back(run("toro3", 800));
     v.push_back(run("double_rarefaction", 1600));
+    v.push_back(tube(2, 400));
+    v.push_back(tube(3, 80));
   }
   if (t == Tier::full) {
     v.push_back(run("leblanc", 2000));
     v.push_back(run("leblanc", 4000));
     v.push_back(run("toro3", 1600));
     v.push_back(run("double_rarefaction", 3200));
+    v.push_back(tube(2, 800));
+    v.push_back(tube(3, 160));
+    // The 123 problem's near-vacuum centre needs h of 6.8 spacings in 2D: a tube 41 across.
+    RunSpec wide = run("double_rarefaction", 200, {"dim=2", "ny=41"}, "_d2");
+    wide.variant = "double_rarefaction_2d";
+    v.push_back(wide);
   }
   return v;
 }
@@ -240,15 +325,16 @@ std::vector<RunSpec> runs(Tier t) {
 APRSPH_PROBLEM(riemann_extreme) {
   Problem p;
   p.name = "riemann_extreme";
-  p.summary = "extreme Riemann problems: LeBlanc (rho 1e3, p 1e9 ratios), Toro's test 3, the 123 near-vacuum (1D)";
-  p.dims = {1};
+  p.summary = "extreme Riemann problems: LeBlanc (rho 1e3, p 1e9 ratios), Toro's test 3 (also 2D, 3D), the 123 near-vacuum";
+  p.dims = {1, 2, 3};
   p.declare = declare;
   p.dimension_defaults = case_defaults;
-  p.particle_estimate = [](const ParamSet& ps, int) {
+  p.particle_estimate = [](const ParamSet& ps, int dim) {
     const Layout l = layout(ps, case_named(ps.text("case")));
-    return static_cast<double>(l.n_l + l.n_r);
+    return static_cast<double>(l.n_l + l.n_r) * rows_across(ps, dim);
   };
-  p.d1 = {setup, measure, [](const ParamSet&, const Simulation<1>&) { return std::vector<ZoneInfo>{}; }};
+  p.bind([](const ParamSet& ps, auto& sim, bool fresh) { setup(ps, sim, fresh); },
+         [](const ParamSet& ps, const auto& sim, int k) { return measure(ps, sim, k); });
   p.runs = runs;
   p.convergence = {{"order_rho_l1_toro3", "rho_l1", "toro3"}, {"order_rho_l1_double_rarefaction", "rho_l1", "double_rarefaction"}};
   const std::vector<Tier> all{Tier::smoke, Tier::standard, Tier::full};
@@ -303,6 +389,27 @@ APRSPH_PROBLEM(riemann_extreme) {
                       "the limiter's promise (each neighbour within 2 bins), audited as in sedov_blast across a "
                       "hot gas whose steps are 300x shorter than the cold gas's: 0 violations",
                       {"limiter_slack", "limiter_no_wake"}),
+      {"shock_toro3_d2", "shock_offset", "toro3_n200_d2", CheckKind::below, 4.4e-3, 0.0, all,
+       "Toro's test 3 in a 2D tube 10 spacings across, 200 on the left: the shock (the tube's column-mean "
+       "density) 2.9e-3 of its travel off, bound 1.5x; a 5% kernel-gradient error gives 3.0e-2, an asymmetric "
+       "force loses the shock",
+       {norm, sym}},
+      {"rho_l1_toro3_d2", "rho_l1", "toro3_n200_d2", CheckKind::below, 0.22, 0.0, all,
+       "2D particle-mean L1(rho): measured 0.181 (1D at 200 spacings: the shell between contact and shock is 10 "
+       "wide), bound 1.22x; a 5% kernel-gradient error gives 0.394, no self term 0.585, an asymmetric force 0.480",
+       {norm, self, sym}},
+      {"energy_toro3_d2", "energy_drift_max", "toro3_n200_d2", CheckKind::conservation_bound, 1.5e-5, 0.0, all,
+       "2D total energy, largest over the run: measured 4.4e-6, bound 3.4x; no self term gives 4.0e-5", {self}},
+      {"shock_toro3_d3", "shock_offset", "toro3_n40_d3", CheckKind::below, 0.042, 0.0, all,
+       "3D tube, 40 spacings on the left (16000 particles at 80: 0.027): measured 3.2e-2, bound 1.3x; a 5% "
+       "kernel-gradient error gives 5.5e-2, an asymmetric force loses the shock",
+       {norm, sym}},
+      {"rho_l1_toro3_d3", "rho_l1", "toro3_n40_d3", CheckKind::near_baseline, 0.08, 0.6177, all,
+       "3D L1(rho): measured 0.6177 (the shell is 2 spacings wide here); within 8%, both ways: a 5% "
+       "kernel-gradient error gives +22%, no self term +19%, an asymmetric force -15%",
+       {norm, self, sym}},
+      {"energy_toro3_d3", "energy_drift_max", "toro3_n40_d3", CheckKind::conservation_bound, 3e-4, 0.0, all,
+       "3D total energy: measured 2.14e-4, bound 1.4x; a 5% kernel-gradient error gives 4.8e-4", {norm}},
       {"rho_l1_123", "rho_l1", "double_rarefaction_n400", CheckKind::below, 0.005, 0.0, all,
        "the 123 problem's L1(rho): measured 4.06e-3 (2.33e-3 at 800), bound +23%; a 5% kernel-gradient error "
        "gives 8.7e-3, an asymmetric force 3.1e-2, no self term 0.26",
