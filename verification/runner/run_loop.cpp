@@ -227,6 +227,20 @@ void track_drift_max(const Simulation<D>& sim, const RunOrigin& origin, const Co
     const auto it = metrics.find(kDriftMax[k]);
     metrics[kDriftMax[k]] = it == metrics.end() ? now[k] : std::max(it->second, now[k]);
   }
+  // The stability margins: the smallest density and internal energy of any mobile particle at any
+  // row so far, over the smallest at the start (rho_min_ratio, u_min_ratio; 1 for gas that never
+  // thins or cools below its start, near 0 where it approaches vacuum or zero temperature).
+  const auto& p = sim.particles;
+  double rho_min = INFINITY, u_min = INFINITY;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!p.fixed[i]) rho_min = std::min(rho_min, p.rho[i]), u_min = std::min(u_min, p.u[i]);
+  if (!std::isfinite(rho_min)) return;
+  for (const auto& [name, v] : {std::pair{"rho", rho_min}, std::pair{"u", u_min}}) {
+    const std::string start = std::string(name) + "_min_start", ratio = std::string(name) + "_min_ratio";
+    if (!metrics.count(start)) metrics[start] = v;
+    const double r = metrics[start] > 0.0 ? v / metrics[start] : 1.0;
+    metrics[ratio] = metrics.count(ratio) ? std::min(metrics[ratio], r) : r;
+  }
 }
 
 // The metrics every run reports, from the totals at the start and at the end.
