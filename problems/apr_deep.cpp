@@ -112,7 +112,8 @@ RunSpec run(const std::string& label, const std::string& variant, long dim, doub
 // a shell narrower than the coarse kernel) fails the 1D bounds and is kept to show it; so does the
 // standard tier's 2D zone with shells three coarse spacings wide (nx 72, 145 000 particles).
 std::vector<RunSpec> runs(Tier t) {
-  RunSpec thin_rest = run("d2_rest", "apr_2d", 2, 0.0, 0.1), thin_mach2 = run("d2_mach2", "apr_2d", 2, 2.0, 0.1);
+  const std::vector<std::string> thin{"nx=16", "apr.radius=0.04", "apr.shell_width=0.04"};
+  RunSpec thin_rest = run("d2_rest", "apr_2d", 2, 0.0, 0.1, thin), thin_mach2 = run("d2_mach2", "apr_2d", 2, 2.0, 0.1, thin);
   thin_rest.expect_failure = thin_mach2.expect_failure = true;
   std::vector<RunSpec> v{run("d1_rest", "apr_1d", 1, 0.0, 0.02), run("d1_mach2", "apr_1d", 1, 2.0, 0.02),
                          run("d1_mach2_global", "apr_1d_global", 1, 2.0, 0.02, {"individual_timesteps=false"}),

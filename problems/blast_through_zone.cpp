@@ -50,7 +50,7 @@ void case_defaults(ParamSet& ps, int dim) {
   ps.set_default_unless_set("apr.centre_x", in ? 0.28 : 0.05);
   ps.set_default_unless_set("apr.radius", in ? 0.15 : 0.2);
   if (dim == 3) {
-    ps.set_default_unless_set("nx", 40L);
+    ps.set_default_unless_set("nx", 32L);
     ps.set_default_unless_set("t_end", 0.045);
   }
 }
@@ -198,8 +198,12 @@ Measurement measure(const ParamSet& ps, const Simulation<D>& sim, int) {
 
 RunSpec run(const std::string& label, const std::string& variant, long dim, long nx, const std::string& crossing,
             long levels, std::vector<std::string> extra = {}) {
-  std::vector<std::string> o{"dim=" + std::to_string(dim), "nx=" + std::to_string(nx), "crossing=" + crossing,
-                             "apr.levels=" + std::to_string(levels)};
+  // The zone's place and the end time as case_defaults gives them, stated so no default moves a run.
+  const bool in = crossing == "in";
+  std::vector<std::string> o{"dim=" + std::to_string(dim),          "nx=" + std::to_string(nx),
+                             "crossing=" + crossing,                "apr.levels=" + std::to_string(levels),
+                             std::string("apr.centre_x=") + (in ? "0.28" : "0.05"), std::string("apr.radius=") + (in ? "0.15" : "0.2"),
+                             std::string("t_end=") + (dim == 3 ? "0.045" : "0.087")};
   o.insert(o.end(), extra.begin(), extra.end());
   return {label, variant, static_cast<double>(nx), o};
 }
