@@ -10,9 +10,11 @@ namespace aprsph::verification {
 
 class Progress {
  public:
-  Progress(bool enabled, std::string label, double t0, double t1)
+  // With max_steps > 0 the run also ends after that many steps counted from steps0: the fraction
+  // done is the larger of time's and steps'.
+  Progress(bool enabled, std::string label, double t0, double t1, long steps0 = 0, long max_steps = 0)
       : enabled_(enabled), tty_(isatty(fileno(stderr)) != 0), label_(std::move(label)), t0_(t0), t1_(t1),
-        start_(std::chrono::steady_clock::now()), last_(start_) {}
+        steps0_(steps0), max_steps_(max_steps), start_(std::chrono::steady_clock::now()), last_(start_) {}
 
   void update(double t, long steps) {
     if (!enabled_) return;
@@ -30,10 +32,12 @@ class Progress {
   bool enabled_, tty_;
   std::string label_;
   double t0_, t1_;
+  long steps0_, max_steps_;
   std::chrono::steady_clock::time_point start_, last_;
 
   void print(double t, long steps, bool final) {
-    const double frac = t1_ > t0_ ? std::min(1.0, (t - t0_) / (t1_ - t0_)) : 1.0;
+    double frac = t1_ > t0_ ? std::min(1.0, (t - t0_) / (t1_ - t0_)) : 1.0;
+    if (max_steps_ > 0) frac = std::max(frac, std::min(1.0, static_cast<double>(steps - steps0_) / max_steps_));
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     const double eta = frac > 0 ? elapsed * (1 - frac) / frac : 0.0;
     if (tty_) {

@@ -314,7 +314,7 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
   const long max_steps = params.integer("max_steps");
   const long cons_every = params.integer("conservation_every");
   const double t0 = sim.time;
-  Progress progress(opt.progress, problem.name + "/" + opt.label, t0, t_end);
+  Progress progress(opt.progress, problem.name + "/" + opt.label, t0, t_end, rec.origin.steps0, max_steps);
   json rechecks = json::array();
   std::size_t next_measure = 0, next_snap = 0;
   while (next_measure < measure_times.size() && measure_times[next_measure] < t0) ++next_measure;
