@@ -186,9 +186,10 @@ if(APRSPH_BUILD_TESTS)
     COMMAND bash ${PROJECT_SOURCE_DIR}/ci/check_verify_reuse $<TARGET_FILE:aprsph> ${cli_out}/verify_reuse)
   set_tests_properties(cli.verify_reuse PROPERTIES LABELS "unit;cli")
 
-  # A run that goes unstable is reported as a failed run (exit 1), never a crash of the runner.
+  # A run that goes wrong is reported as a failed run (exit 1), never a crash of the runner: the
+  # density sum without its self term breaks the h-rho invariant at the first step of the 2D box.
   add_test(NAME cli.failed_run_reported
-    COMMAND bash -c "\"$0\" verify --tier smoke --only apr_static_box --inject-defect break_symmetry --out \"$1\" >/dev/null 2>&1; test $? -eq 1"
+    COMMAND bash -c "out=$(\"$0\" verify --tier smoke --only apr_static_box --runs 'd2_*' --inject-defect density_no_self --out \"$1\" 2>&1); status=$?; test $status -eq 1 && grep -q 'run d2_l1_refine: invariants violated' <<< \"$out\""
             $<TARGET_FILE:aprsph> ${cli_out}/failed_run)
   set_tests_properties(cli.failed_run_reported PROPERTIES LABELS "unit;cli")
 

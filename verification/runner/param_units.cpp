@@ -107,6 +107,7 @@ const std::map<std::string, std::string>& table() {
       {"nu", "length^2/time"},
       {"number_density_h", "-"},
       {"nx", "particles"},  // along a length its meaning names (a side, a wavelength, half the tube)
+      {"ny", "lattice spacings"},
       {"p0", "pressure"},
       {"p_ambient", "pressure"},
       {"p_l", "pressure"},

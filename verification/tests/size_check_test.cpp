@@ -78,7 +78,7 @@ TEST(SizeCheck, EstimatesBoundWhatTheSetUpBuilds) {
           }
         }
         if (ps.has("apr.levels")) ps.set_override(apr ? "apr.levels=1" : "apr.levels=0");
-        resolve_apr_defaults(ps);
+        resolve_run_defaults(problem, ps);  // the dimension defaults, as a run applies them
         const double estimate = problem.particle_estimate(ps, dim);
         const auto [n0, peak] = built(problem, ps, dim, apr ? 2 : 0);
         const std::string what = problem.name + " " + std::to_string(dim) + "D" + (apr ? " APR" : "");
