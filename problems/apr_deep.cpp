@@ -8,8 +8,8 @@
 // background, conservation of mass, momentum and energy (with the ledger), and the smallest step
 // of the run against the finest level's Courant time, which shows whether the timestep collapses
 // below what the finest particles need. The shells are one width (apr.shell_width) wide, 2.6 level-1
-// spacings in 1D and 1.8 in 2D, so nested shells without the h ramp (as every zone with
-// apr.levels > 1) are what is tested.
+// spacings in 1D and 0.9 in 2D by default (3 coarse spacings in the standard tier's wide run), so
+// nested shells without the h ramp (as every zone with apr.levels > 1) are what is tested.
 #include <algorithm>
 #include <cmath>
 #include <limits>

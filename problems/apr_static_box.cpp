@@ -142,7 +142,7 @@ APRSPH_PROBLEM(apr_static_box) {
          [](const ParamSet& ps, const auto& sim) { return apr_zone_info(ps, sim); });
   p.runs = runs;
   const std::vector<Tier> st{Tier::smoke, Tier::standard, Tier::full};
-    const std::string asym = "apr_asymmetric_split";
+  const std::string asym = "apr_asymmetric_split";
   // Blip thresholds are regression gates at ~1.3x the measured value with the default remedies
   // (h ramp with mass-based h, peak gradient in 1D, child relaxation with translation, 0.5 r_nn
   // children, merge buffer), or the 1% where that is met with room (3D). The 1% is met in

@@ -64,9 +64,8 @@ void declare(ParamSet& p) {
   p.set_default("n_snapshots", 0L);
 }
 
-// The case's gamma, end time and mass ratio unless the user set them; in 2D and 3D Toro's test 3
-// by default, in a shorter tube
-// (400 and 80 spacings on the left; 8000 and 16000 particles with the 10 across).
+// The case's gamma, end time and mass ratio unless the user set them; in 2D and 3D Toro's test 3 by
+// default, in a shorter tube (400 and 80 spacings on the left: 8000 and 16000 particles, 10 across).
 void case_defaults(ParamSet& ps, int dim) {
   if (dim > 1) ps.set_default_unless_set("case", std::string("toro3"));  // LeBlanc is 1D only
   const Case c = case_named(ps.text("case"));
