@@ -68,10 +68,19 @@ if(APRSPH_BUILD_TESTS)
 
   # verify.<problem>.<tier>: the catalogue as ctest tests, labelled by tier (ctest -L smoke is the CI gate);
   # each also runs the Python report, whose recheck of the metrics from the snapshots must agree.
+  # The smoke tier's runs and the defect proofs take one thread each, and ctest -j spreads the tests over
+  # the cores: their runs are small (1D, or a few thousand particles), where a second thread gains nothing
+  # and, with two tests on two cores, spinning OpenMP threads made them 3 to 6 times slower (measured:
+  # apr_deep's d1_mach2 15 s alone on one thread, 15 s on two, 53 s under ctest -j2 on two each). The
+  # results do not depend on it: every run gives the same bits with any thread count.
   foreach(stem ${problem_stems})
     foreach(tier smoke standard full)
+      set(threads)
+      if(tier STREQUAL "smoke")
+        set(threads --threads 1)
+      endif()
       add_test(NAME verify.${stem}.${tier}
-        COMMAND $<TARGET_FILE:aprsph> verify --tier ${tier} --only ${stem}
+        COMMAND $<TARGET_FILE:aprsph> verify --tier ${tier} --only ${stem} ${threads}
                 --out ${PROJECT_BINARY_DIR}/verify/${tier}/${stem})
       set_tests_properties(verify.${stem}.${tier} PROPERTIES LABELS "verify;${tier}")
     endforeach()
@@ -80,7 +89,7 @@ if(APRSPH_BUILD_TESTS)
   # defect.<problem>: every smoke check is shown to fail on a deliberately broken solver.
   foreach(stem ${problem_stems})
     add_test(NAME defect.${stem}
-      COMMAND $<TARGET_FILE:aprsph> verify --tier smoke --only ${stem} --prove-checks
+      COMMAND $<TARGET_FILE:aprsph> verify --tier smoke --only ${stem} --prove-checks --threads 1
               --out ${PROJECT_BINARY_DIR}/verify/defects/${stem})
     set_tests_properties(defect.${stem} PROPERTIES LABELS "verify;defect;smoke")
   endforeach()
