@@ -235,7 +235,8 @@ void Simulation<D>::derivatives(double dt_switch) {
   ForceResult fr;
   ts_.resize(particles.size());
   timed("force", [&] {
-    fr = compute_forces(particles, tree_, hydro, vel_pred_, u_pred_, active, &ts_.dt_wanted, defects, &nu_);
+    fr = compute_forces(particles, tree_, hydro, vel_pred_, u_pred_, active, &ts_.dt_wanted, defects, &nu_,
+                       &force_ws_);
   });
   timers.counts["force_pairs"] += fr.pairs;
   const double dt_gravity = gravity_stage(active);
@@ -660,7 +661,8 @@ void Simulation<D>::active_derivatives(const std::vector<int>& active) {
   viscosity_stage(active);
   ForceResult fr;
   timed("force", [&] {
-    fr = compute_forces(p, tree_, hydro, vel_pred_, u_pred_, active, &ts_.dt_wanted, defects, &nu_);
+    fr = compute_forces(p, tree_, hydro, vel_pred_, u_pred_, active, &ts_.dt_wanted, defects, &nu_,
+                       &force_ws_);
   });
   timers.counts["force_pairs"] += fr.pairs;
   const double dt_gravity = gravity_stage(active);

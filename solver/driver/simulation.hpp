@@ -159,6 +159,7 @@ class Simulation {
   std::vector<double> u_pred_;
   std::vector<double> divv_old_;
   std::vector<double> nu_;  // physical viscosity: each particle's nu at the current force evaluation
+  ForceWorkspace<D> force_ws_;  // the force pass's per-particle terms, kept between passes
   double dt_pm_ = INFINITY;  // point masses' own criterion (point_mass_accelerations)
   // Forces inherited from accreted particles, applied to the point masses with the next opening
   // half kick: forces with global steps, impulses (times the half step) otherwise.

@@ -21,15 +21,25 @@ struct ForceResult {
   long pairs = 0;
 };
 
+// The per-particle terms every pair reads, kept by the caller between passes: fresh arrays of N
+// doubles on every pass cost their page faults each time (measured: 10 ms of a 1%-active substep's
+// 18 ms force pass at 97 336 particles, 0.6 ms with the arrays kept).
+template <int D>
+struct ForceWorkspace {
+  std::vector<double> pro, orho, cs, pres, hinv, gnorm, avc;
+  std::vector<typename ParticleSet<D>::MatD> tvisc;
+};
+
 // Computes acc, dudt (and the per-particle timestep) for `active` particles using velocities
 // `vel` and internal energies `u` (the predicted values at the force time). With a physical shear
 // viscosity (cfg.shear_viscosity), `nu` holds every particle's kinematic viscosity and p.dvdx
-// their velocity gradients (compute_velocity_gradient).
+// their velocity gradients (compute_velocity_gradient). `ws` (optional) keeps the scratch arrays.
 template <int D>
 ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, const HydroConfig& cfg,
                            const std::vector<Vec<D>>& vel, const std::vector<double>& u,
                            const std::vector<int>& active, std::vector<double>* dt_out = nullptr,
-                           const InjectedDefects& defects = {}, const std::vector<double>* nu = nullptr) {
+                           const InjectedDefects& defects = {}, const std::vector<double>* nu = nullptr,
+                           ForceWorkspace<D>* ws = nullptr) {
   return kernels::dispatch<D>(cfg.kernel, [&](auto kernel) {
     using K = decltype(kernel);
     using MatD = typename ParticleSet<D>::MatD;
@@ -54,10 +64,15 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
     const bool viscous = cfg.shear_viscosity != HydroConfig::ShearViscosity::none;
     if (viscous && (!nu || nu->size() != n || p.dvdx.size() != n))
       throw InputError("the physical viscosity needs every particle's nu and velocity gradient");
-    std::vector<double> pro(n), orho(n), cs(n), pres(n), hinv(n), gnorm(n), avc(n);
+    ForceWorkspace<D> local;
+    ForceWorkspace<D>& w = ws ? *ws : local;
+    // Every entry below n is written before it is read, so resizing alone is enough.
+    for (auto* a : {&w.pro, &w.orho, &w.cs, &w.pres, &w.hinv, &w.gnorm, &w.avc}) a->resize(n);
+    auto &pro = w.pro, &orho = w.orho, &cs = w.cs, &pres = w.pres, &hinv = w.hinv, &gnorm = w.gnorm, &avc = w.avc;
     // Physical viscosity: T_j = sigma_j / (Omega_j rho_j^2), sigma = rho nu (grad v + grad v^T -
     // (2/d) div v I) (traceless shear stress), so the pair term is m_j (T_i dW_i + T_j dW_j) rhat.
-    std::vector<MatD> tvisc(viscous ? n : 0);
+    std::vector<MatD>& tvisc = w.tvisc;
+    tvisc.resize(viscous ? n : 0);
 #pragma omp parallel for schedule(static) if (n > static_cast<std::size_t>(kParallelThreshold))
     for (std::size_t j = 0; j < n; ++j) {
       const double omega = (defects.drop_grad_h || number) ? 1.0 : p.omega[j];
