@@ -36,8 +36,9 @@ double bytes_per_particle(const std::vector<Module>& modules) {
   using Tree = NeighbourTree<D>;
   const double tree = sizeof(std::size_t) + kI + sizeof(Vec<D>) + kD +
                       2.0 * sizeof(typename Tree::Node) / Tree::kLeafSize;
-  // Force pass (six per-particle arrays), cell grouping (four int arrays), snapshot buffer (N x 3).
-  const double passes = 6 * kD + 4 * kI + 3 * kD;
+  // Force pass (its workspace's seven per-particle arrays), cell grouping (four int arrays),
+  // snapshot buffer (N x 3).
+  const double passes = 7 * kD + 4 * kI + 3 * kD;
   // APR with individual timesteps: the id -> index map of a remap (node, key, value, bucket).
   const double apr_map = apr ? 4 * sizeof(void*) + 2 * sizeof(std::uint64_t) : 0.0;
   return storage + driver + steps + tree + passes + apr_map;

@@ -42,6 +42,64 @@ double stage(const Simulation<3>& s, const char* name) {
   return it == s.timers.seconds.end() ? 0.0 : it->second;
 }
 
+// A line of /proc/self/status in bytes ("VmRSS", "VmHWM"); 0 where there is no such file.
+double status_bytes(const std::string& key) {
+  std::ifstream f("/proc/self/status");
+  for (std::string line; std::getline(f, line);)
+    if (line.rfind(key + ":", 0) == 0) return 1024.0 * std::stod(line.substr(key.size() + 1));
+  return 0.0;
+}
+// Sets the peak resident set (VmHWM) back to the current one (Linux: 5 written to clear_refs).
+void reset_peak_rss() {
+  std::ofstream f("/proc/self/clear_refs");
+  if (f) f << "5";
+}
+
+// Phantom's figures for the side-by-side 3D Sod table, quoted from the performance issue (Phantom
+// at commit f68ddd74, gfortran 12 -O3 with OpenMP, 2 threads, on a 2-core machine of this kind,
+// idle): its time per particle-step, steps and L1 errors at t = 0.2 (none quoted with Wendland C2).
+struct PhantomFigures {
+  const char* kernel;
+  double h_fact;
+  double us_per_particle_step, steps, l1_rho, l1_vx;
+};
+constexpr PhantomFigures kPhantom[] = {{"quintic", 1.0, 11.9, 310, 3.85e-3, 5.42e-3},
+                                       {"wendland2", 1.3, NAN, NAN, NAN, NAN}};
+
+// 3D Sod in Phantom's setup (sod_shock's d3_phantom runs: nx 128, 82 944 particles, gamma 5/3) to
+// t = 0.2 with each kernel of kPhantom.
+json phantom_table() {
+  const Problem& sod = find_problem("sod_shock");
+  json rows = json::array();
+  std::printf("\n3D Sod, Phantom's setup, t = 0.2, %d threads (Phantom: 2 threads, quoted)\n", omp_get_max_threads());
+  std::printf("%-10s %6s %8s %7s %10s %10s %12s %9s %8s %10s %10s %9s\n", "kernel", "h_fact", "N", "steps",
+              "L1(rho)", "L1(v_x)", "us/(N step)", "wall s", "Phantom", "L1(rho)", "L1(v_x)", "ratio");
+  for (const auto& ph : kPhantom) {
+    ParamSet p = problem_params(sod);
+    for (const std::string s : {"dim=3", "nx=128", "gamma=1.6666666666666667", "n_snapshots=0"}) p.set_override(s);
+    p.set_override(std::string("kernel=") + ph.kernel);
+    p.set_text("h_fact", std::to_string(ph.h_fact), "bench");
+    RunOptions ro;
+    ro.out_dir = (std::filesystem::temp_directory_path() / "aprsph_bench_sod_phantom").string();
+    ro.progress = false;
+    const json r = execute_run(sod, p, ro);
+    std::filesystem::remove_all(ro.out_dir);
+    if (r["status"] != "ok") throw StabilityError("bench Sod run failed: " + r["error"].get<std::string>());
+    const json& m = r["metrics"];
+    const double n = r["n_particles"].get<double>(), steps = m["steps"].get<double>();
+    const double us = 1e6 / m["updates_per_second"].get<double>();
+    std::printf("%-10s %6.2f %8.0f %7.0f %10.3e %10.3e %12.3f %9.1f %8.1f %10.3e %10.3e %9.2f\n", ph.kernel, ph.h_fact, n,
+                steps, m["rho_l1"].get<double>(), m["v_l1"].get<double>(), us, m["wall_seconds"].get<double>(),
+                ph.us_per_particle_step, ph.l1_rho, ph.l1_vx, us / ph.us_per_particle_step);
+    rows.push_back({{"kernel", ph.kernel}, {"h_fact", ph.h_fact}, {"n_particles", n}, {"steps", steps},
+                    {"rho_l1", m["rho_l1"]}, {"v_l1", m["v_l1"]}, {"us_per_particle_step", us},
+                    {"wall_seconds", m["wall_seconds"]}, {"cpu_seconds", m.value("cpu_seconds", NAN)},
+                    {"phantom", {{"us_per_particle_step", ph.us_per_particle_step}, {"steps", ph.steps},
+                                 {"rho_l1", ph.l1_rho}, {"v_l1", ph.l1_vx}}}});
+  }
+  return rows;
+}
+
 }  // namespace
 
 int run_bench(const BenchOptions& opt) {
@@ -49,9 +107,14 @@ int run_bench(const BenchOptions& opt) {
               {"commit", build_commit()}, {"kernel", opt.kernel}, {"h_fact", opt.h_fact}, {"lattice", json::array()}};
   std::printf("aprsph bench: %d threads, %s, flags '%s', kernel %s, h_fact %g\n", omp_get_max_threads(),
               build_compiler().c_str(), build_flags().c_str(), opt.kernel.c_str(), opt.h_fact);
-  std::printf("%10s %14s %14s %14s %10s\n", "N", "density/s", "force/s", "step/s", "s/step");
+  // Bytes per particle: the peak resident set while the lattice is built and stepped, less the
+  // resident set before, over N (the process's own code and libraries left out).
+  std::printf("%10s %14s %14s %14s %10s %12s %9s\n", "N", "density/s", "force/s", "step/s", "s/step",
+              "us/(N step)", "B/part");
   for (double target : opt.sizes) {
     const int n = std::max(4, static_cast<int>(std::lround(std::cbrt(target))));
+    const double rss0 = status_bytes("VmRSS");
+    reset_peak_rss();
     auto sim = lattice(n, opt);
     sim.initialise();
     sim.timers.seconds.clear();
@@ -59,12 +122,26 @@ int run_bench(const BenchOptions& opt) {
     for (int s = 0; s < opt.steps; ++s) sim.step();
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double N = static_cast<double>(sim.particles.size());
+    const double bytes = (status_bytes("VmHWM") - rss0) / N;
     const double upd = N * opt.steps;
     const double dens = upd / stage(sim, "density"), force = upd / stage(sim, "force"), step = upd / total;
-    std::printf("%10.0f %14.4g %14.4g %14.4g %10.3f\n", N, dens, force, step, total / opt.steps);
+    std::printf("%10.0f %14.4g %14.4g %14.4g %10.3f %12.3f %9.0f\n", N, dens, force, step, total / opt.steps,
+                1e6 / step, bytes);
+    // Each stage's share of the step (what the stage timers do not cover is "other").
+    std::printf("%10s stages:", "");
+    double covered = 0.0;
+    json shares;
+    for (const auto& [name, sec] : sim.timers.seconds) {
+      covered += sec;
+      shares[name] = sec / total;
+      if (sec / total >= 0.001) std::printf(" %s %.1f%%", name.c_str(), 100.0 * sec / total);
+    }
+    shares["other"] = std::max(0.0, 1.0 - covered / total);
+    std::printf(" other %.1f%%\n", 100.0 * shares["other"].get<double>());
     out["lattice"].push_back({{"n_particles", N}, {"density_updates_per_second", dens},
                               {"force_updates_per_second", force}, {"step_updates_per_second", step},
-                              {"seconds_per_step", total / opt.steps}, {"stages", sim.timers.seconds}});
+                              {"seconds_per_step", total / opt.steps}, {"stages", sim.timers.seconds},
+                              {"stage_shares", shares}, {"bytes_per_particle", bytes}});
   }
   if (!opt.skip_sod) {
     const Problem& sod = find_problem("sod_shock");
@@ -85,6 +162,7 @@ int run_bench(const BenchOptions& opt) {
                     {"steps", r["metrics"]["steps"]}, {"wall_seconds", r["metrics"]["wall_seconds"]}};
     std::filesystem::remove_all(ro.out_dir);
   }
+  if (opt.phantom_table) out["sod3d_phantom"] = phantom_table();
   if (!opt.json_path.empty()) {
     std::ofstream f(opt.json_path + ".tmp");
     f << out.dump(1) << "\n";

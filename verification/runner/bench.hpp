@@ -13,6 +13,10 @@ struct BenchOptions {
   int steps = 3;
   std::string json_path;
   bool skip_sod = false;
+  // The side-by-side table of the performance issue: 3D Sod in Phantom's own setup (82 944
+  // particles, t = 0.2) with quintic h_fact 1.0 and Wendland C2 h_fact 1.3, run to the end, against
+  // Phantom's figures quoted as constants.
+  bool phantom_table = false;
 };
 
 int run_bench(const BenchOptions& opt);

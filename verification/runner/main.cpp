@@ -264,6 +264,9 @@ int main(int argc, char** argv) {
   bench->add_option("--steps", bench_opt.steps, "steps per measurement")->check(CLI::Range(1, 1000000));
   bench->add_option("--json", bench_opt.json_path, "write the results as JSON");
   bench->add_flag("--no-sod", bench_opt.skip_sod, "skip the 3D Sod measurement");
+  bench->add_flag("--phantom-table", bench_opt.phantom_table,
+                  "also run 3D Sod in Phantom's setup (82 944 particles, t = 0.2) with quintic and Wendland C2, "
+                  "beside Phantom's quoted figures (a few minutes)");
   bench->add_option("--threads", threads, "OpenMP threads")->check(thread_range);
 
   CLI11_PARSE(app, argc, argv);
