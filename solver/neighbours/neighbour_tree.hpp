@@ -128,11 +128,18 @@ class NeighbourTree {
     perm_.resize(n);
     std::iota(perm_.begin(), perm_.end(), std::size_t{0});
     nodes_.clear();
-    nodes_.reserve(n > 0 ? 2 * (n / kLeafSize + 1) : 1);
-    if (n > 0) build_node(pos, 0, n);
+    if (n > 0) {
+      // Nodes are numbered in pre-order (a node, its left subtree, its right subtree), which the
+      // sizes alone fix, so subtrees built as parallel tasks fill the same nodes as a serial build.
+      nodes_.resize(subtree_nodes(n));
+#pragma omp parallel if (n > kParallelBuild)
+#pragma omp single
+      build_node(pos, 0, n, 0);
+    }
     x_.resize(n);
     h_.resize(n);
     slot_.resize(n);
+#pragma omp parallel for schedule(static) if (n > kParallelBuild)
     for (int k = 0; k < n; ++k) {
       x_[k] = pos[perm_[k]];
       h_[k] = h[perm_[k]];
@@ -282,15 +289,21 @@ class NeighbourTree {
   std::vector<Vec<D>> x_;
   std::vector<double> h_;
 
-  int build_node(const std::vector<Vec<D>>& pos, int begin, int end) {
-    const int self = static_cast<int>(nodes_.size());
-    nodes_.push_back(Node{Vec<D>::Zero(), Vec<D>::Zero(), 0.0, begin, end, -1, -1});
+  // Below this many particles a build runs on one thread; subtrees above kTaskMin become tasks.
+  static constexpr int kParallelBuild = 20000, kTaskMin = 4096;
+
+  // Nodes of the subtree over m particles (median splits: m/2 and m - m/2 until a leaf).
+  static int subtree_nodes(int m) { return m <= kLeafSize ? 1 : 1 + subtree_nodes(m / 2) + subtree_nodes(m - m / 2); }
+
+  // Builds the subtree over perm_[begin, end) into nodes_[self] and the pre-order slots after it.
+  void build_node(const std::vector<Vec<D>>& pos, int begin, int end, int self) {
+    nodes_[self] = Node{Vec<D>::Zero(), Vec<D>::Zero(), 0.0, begin, end, -1, -1};
     if (end - begin <= kLeafSize) {
       // A leaf keeps its particles in input order. With the index tie-break below this makes a
       // build over particles already in tree order return the identity and the same nodes, so a
       // tree rebuilt over a restart snapshot is the tree the uninterrupted run kept.
       std::sort(perm_.begin() + begin, perm_.begin() + end);
-      return self;
+      return;
     }
     Vec<D> lo = pos[perm_[begin]], hi = lo;
     for (int k = begin + 1; k < end; ++k) {
@@ -306,11 +319,19 @@ class NeighbourTree {
                        const double xa = pos[a][axis], xb = pos[b][axis];
                        return xa < xb || (xa == xb && a < b);
                      });
-    const int l = build_node(pos, begin, mid);
-    const int r = build_node(pos, mid, end);
+    const int l = self + 1, r = self + 1 + subtree_nodes(mid - begin);
     nodes_[self].left = l;
     nodes_[self].right = r;
-    return self;
+    if (end - begin > kTaskMin) {
+      // Named shared: the tasks write disjoint ranges of perm_ and nodes_.
+#pragma omp task shared(pos) firstprivate(begin, mid, l)
+      build_node(pos, begin, mid, l);
+      build_node(pos, mid, end, r);
+#pragma omp taskwait
+    } else {
+      build_node(pos, begin, mid, l);
+      build_node(pos, mid, end, r);
+    }
   }
 
   void refit_boxes() {

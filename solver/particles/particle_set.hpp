@@ -117,9 +117,12 @@ class ParticleSet {
 
   // New order: particle k of the result is particle order[k] of the input.
   void reorder(const std::vector<std::size_t>& order) {
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(order.size());
     for_each_field([&](const FieldInfo&, auto& v) {
-      auto tmp = v;
-      for (std::size_t k = 0; k < order.size(); ++k) v[k] = tmp[order[k]];
+      const auto tmp = v;
+      // A gather: each entry written once, so the threads' shares give the same result.
+#pragma omp parallel for schedule(static) if (n > 20000)
+      for (std::ptrdiff_t k = 0; k < n; ++k) v[k] = tmp[order[k]];
     });
   }
 

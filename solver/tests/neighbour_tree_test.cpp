@@ -1,5 +1,6 @@
 // The kd-tree's gather and symmetric queries equal brute force on random, clustered and mixed-h sets.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <random>
@@ -75,4 +76,39 @@ TEST(NeighbourTree, PermutationIsSpatiallyCoherent) {
   const auto& perm = tree.permutation();
   for (std::size_t k = 1; k < perm.size(); ++k) step += (pos[perm[k]] - pos[perm[k - 1]]).norm();
   EXPECT_LT(step / (perm.size() - 1), 0.15);
+}
+
+// Above NeighbourTree's parallel threshold the build runs its subtrees as tasks: the permutation and
+// the tree's shape (seen through the order a query returns its neighbours in, which fixes every
+// sum's order) are those of one thread, on a set with coordinate ties (half of it on a grid).
+TEST(NeighbourTree, ParallelBuildIsTheSerialOne) {
+  std::mt19937_64 rng(11);
+  Box<3> box;
+  box.periodic.fill(true);
+  std::vector<Vec<3>> pos;
+  std::vector<double> h;
+  for (int i = 0; i < 60000; ++i) {
+    Vec<3> x = test_util::random_point(rng, box);
+    if (i % 2) x = (x * 32.0).array().floor().matrix() / 32.0;
+    pos.push_back(x);
+    h.push_back(0.02);
+  }
+  auto build = [&](int threads) {
+    omp_set_num_threads(threads);
+    NeighbourTree<3> tree;
+    tree.build(pos, h, box);
+    std::vector<int> order;
+    std::vector<Neighbour<3>> nb;
+    for (std::size_t i = 0; i < pos.size(); i += 499) {
+      tree.symmetric(pos[i], h[i], 2.0, nb);
+      for (const auto& n : nb) order.push_back(n.j);
+    }
+    return std::pair{tree.permutation(), order};
+  };
+  const auto one = build(1);
+  const auto two = build(2);
+  omp_set_num_threads(omp_get_num_procs());
+  EXPECT_EQ(one.first, two.first);
+  EXPECT_EQ(one.second, two.second);
+  EXPECT_GT(one.second.size(), 1000u);
 }
