@@ -29,6 +29,10 @@ if(NOT APRSPH_GIT_COMMIT)
 endif()
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
 set(APRSPH_FLAGS_TEXT "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}}")
+# The architecture the build targets (the top-level aprsph_options), so reports and benchmarks say it.
+if(APRSPH_NATIVE)
+  string(APPEND APRSPH_FLAGS_TEXT " -march=native")
+endif()
 target_compile_definitions(aprsph_verification PRIVATE
   APRSPH_COMMIT="${APRSPH_GIT_COMMIT}"
   APRSPH_CXX_FLAGS="${APRSPH_FLAGS_TEXT}"
