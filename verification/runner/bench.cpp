@@ -66,25 +66,34 @@ struct PhantomFigures {
 constexpr PhantomFigures kPhantom[] = {{"quintic", 1.0, 11.9, 310, 3.85e-3, 5.42e-3},
                                        {"wendland2", 1.3, NAN, NAN, NAN, NAN}};
 
+// One 3D sod_shock run with `overrides`, kernel and h_fact, in a temporary folder removed after it;
+// its result.json (a run that did not finish is an error).
+json run_sod(const std::vector<std::string>& overrides, const std::string& kernel, double h_fact) {
+  const Problem& sod = find_problem("sod_shock");
+  ParamSet p = problem_params(sod);
+  for (const std::string& s : overrides) p.set_override(s);
+  p.set_override("dim=3");
+  p.set_override("n_snapshots=0");
+  p.set_override("kernel=" + kernel);
+  p.set_text("h_fact", std::to_string(h_fact), "bench");
+  RunOptions ro;
+  ro.out_dir = (std::filesystem::temp_directory_path() / "aprsph_bench_sod").string();
+  ro.progress = false;
+  const json r = execute_run(sod, p, ro);
+  std::filesystem::remove_all(ro.out_dir);
+  if (r["status"] != "ok") throw StabilityError("bench Sod run failed: " + r["error"].get<std::string>());
+  return r;
+}
+
 // 3D Sod in Phantom's setup (sod_shock's d3_phantom runs: nx 128, 82 944 particles, gamma 5/3) to
 // t = 0.2 with each kernel of kPhantom.
 json phantom_table() {
-  const Problem& sod = find_problem("sod_shock");
   json rows = json::array();
   std::printf("\n3D Sod, Phantom's setup, t = 0.2, %d threads (Phantom: 2 threads, quoted)\n", omp_get_max_threads());
   std::printf("%-10s %6s %8s %7s %10s %10s %12s %9s %8s %10s %10s %9s\n", "kernel", "h_fact", "N", "steps",
               "L1(rho)", "L1(v_x)", "us/(N step)", "wall s", "Phantom", "L1(rho)", "L1(v_x)", "ratio");
   for (const auto& ph : kPhantom) {
-    ParamSet p = problem_params(sod);
-    for (const std::string s : {"dim=3", "nx=128", "gamma=1.6666666666666667", "n_snapshots=0"}) p.set_override(s);
-    p.set_override(std::string("kernel=") + ph.kernel);
-    p.set_text("h_fact", std::to_string(ph.h_fact), "bench");
-    RunOptions ro;
-    ro.out_dir = (std::filesystem::temp_directory_path() / "aprsph_bench_sod_phantom").string();
-    ro.progress = false;
-    const json r = execute_run(sod, p, ro);
-    std::filesystem::remove_all(ro.out_dir);
-    if (r["status"] != "ok") throw StabilityError("bench Sod run failed: " + r["error"].get<std::string>());
+    const json r = run_sod({"nx=128", "gamma=1.6666666666666667"}, ph.kernel, ph.h_fact);
     const json& m = r["metrics"];
     const double n = r["n_particles"].get<double>(), steps = m["steps"].get<double>();
     const double us = 1e6 / m["updates_per_second"].get<double>();
@@ -144,23 +153,13 @@ int run_bench(const BenchOptions& opt) {
                               {"stage_shares", shares}, {"bytes_per_particle", bytes}});
   }
   if (!opt.skip_sod) {
-    const Problem& sod = find_problem("sod_shock");
-    ParamSet p = problem_params(sod);
-    for (const char* s : {"dim=3", "layout=closepacked", "n_snapshots=0"}) p.set_override(s);
-    p.set_override("kernel=" + opt.kernel);
-    p.set_text("h_fact", std::to_string(opt.h_fact), "bench");
-    p.set_override("max_steps=" + std::to_string(std::max(opt.steps, 5)));
-    RunOptions ro;
-    ro.out_dir = (std::filesystem::temp_directory_path() / "aprsph_bench_sod").string();
-    ro.progress = false;
-    const json r = execute_run(sod, p, ro);
-    if (r["status"] != "ok") throw StabilityError("bench Sod run failed: " + r["error"].get<std::string>());
+    const json r = run_sod({"layout=closepacked", "max_steps=" + std::to_string(std::max(opt.steps, 5))},
+                           opt.kernel, opt.h_fact);
     const double ups = r["metrics"]["updates_per_second"].get<double>();
     std::printf("3D Sod (Phantom layout, %zu particles): %.4g particle updates per second per step\n",
                 r["n_particles"].get<std::size_t>(), ups);
     out["sod3d"] = {{"n_particles", r["n_particles"]}, {"updates_per_second", ups},
                     {"steps", r["metrics"]["steps"]}, {"wall_seconds", r["metrics"]["wall_seconds"]}};
-    std::filesystem::remove_all(ro.out_dir);
   }
   if (opt.phantom_table) out["sod3d_phantom"] = phantom_table();
   if (!opt.json_path.empty()) {
