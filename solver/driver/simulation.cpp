@@ -244,6 +244,15 @@ void Simulation<D>::derivatives(double dt_switch) {
   if (!(dt_min > 0.0) || !std::isfinite(dt_min))
     throw StabilityError("timestep is not positive and finite at t = " + std::to_string(time));
   dt_next = std::min(dt_min, dt_max);
+  // Which criterion sets the next step, counted as Phantom's run summary counts them.
+  const std::pair<double, const char*> criteria[] = {{fr.dt_courant, "dt_set_by_courant"},
+                                                     {fr.dt_force, "dt_set_by_force"},
+                                                     {fr.dt_viscous, "dt_set_by_viscosity"},
+                                                     {dt_gravity, "dt_set_by_gravity"},
+                                                     {dt_max, "dt_set_by_dt_max"}};
+  const auto* binding = std::min_element(std::begin(criteria), std::end(criteria),
+                                         [](const auto& a, const auto& b) { return a.first < b.first; });
+  ++timers.counts[binding->second];
   particle_updates += static_cast<long>(active.size());
 }
 
@@ -277,6 +286,7 @@ double Simulation<D>::global_step(double dt_limit) {
   ts_.resize(p.size());
   const bool changed = apply_modules();  // modules may also lower dt_next (e.g. a lockstep twin)
   double dt = follow_dt_limit && std::isfinite(dt_limit) ? dt_limit : std::min(dt_next, dt_limit);
+  if (!follow_dt_limit && dt_limit < dt_next) ++timers.counts["dt_cut_by_output"];
   if (changed)  // new particles (APR children: h smaller by 2^(1/d) per level) bound the step
     for (std::size_t i = 0; i < p.size(); ++i)
       if (ts_.bin[i] < 0) {

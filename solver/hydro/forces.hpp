@@ -18,6 +18,8 @@ namespace aprsph {
 
 struct ForceResult {
   double dt_min = INFINITY;  // minimum over updated particles of the Courant and force criteria
+  // Each criterion's own minimum, to tell which one set the step.
+  double dt_courant = INFINITY, dt_force = INFINITY, dt_viscous = INFINITY;
   long pairs = 0;
 };
 
@@ -100,7 +102,7 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
       std::vector<Neighbour<D>> nb;
       CellCache<D> cache;
       std::vector<int> sel;
-      double dt_local = INFINITY;
+      double dt_local = INFINITY, dtc_local = INFINITY, dtf_local = INFINITY, dtv_local = INFINITY;
       long pairs_local = 0;
       auto force_one = [&](int i, CellCache<D>* cc, auto number_tag, auto viscous_tag) {
         constexpr bool kNumber = decltype(number_tag)::value;
@@ -186,10 +188,15 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
         p.acc[i] = acc;
         p.dudt[i] = evolve_u ? dudt : 0.0;
         const double a_mag = acc.norm();
-        double dt_i = cfg.c_courant * h_i / vsig_max;
-        if (a_mag > 0.0) dt_i = std::min(dt_i, cfg.c_force * std::sqrt(h_i / a_mag));
+        const double dt_c = cfg.c_courant * h_i / vsig_max;
+        const double dt_f = a_mag > 0.0 ? cfg.c_force * std::sqrt(h_i / a_mag) : INFINITY;
+        double dt_v = INFINITY;
         if constexpr (kViscous)
-          if ((*nu)[i] > 0.0) dt_i = std::min(dt_i, cfg.c_visc * h_i * h_i / (*nu)[i]);
+          if ((*nu)[i] > 0.0) dt_v = cfg.c_visc * h_i * h_i / (*nu)[i];
+        const double dt_i = std::min({dt_c, dt_f, dt_v});
+        dtc_local = std::min(dtc_local, dt_c);
+        dtf_local = std::min(dtf_local, dt_f);
+        dtv_local = std::min(dtv_local, dt_v);
         if (dt_out) (*dt_out)[i] = dt_i;
         dt_local = std::min(dt_local, dt_i);
       };
@@ -221,6 +228,9 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
 #pragma omp critical
       {
         total.dt_min = std::min(total.dt_min, dt_local);
+        total.dt_courant = std::min(total.dt_courant, dtc_local);
+        total.dt_force = std::min(total.dt_force, dtf_local);
+        total.dt_viscous = std::min(total.dt_viscous, dtv_local);
         total.pairs += pairs_local;
       }
     }
