@@ -156,7 +156,7 @@ DensityStats compute_density(ParticleSet<D>& p, const NeighbourTree<D>& tree, co
     if (number) p.enable_number_density();
     std::string failure;
     // vel named shared: clang 14 does not capture into the region what only nested lambdas use.
-#pragma omp parallel if (n_active > kParallelThreshold) shared(vel)
+#pragma omp parallel if (n_active > kParallelPairThreshold<D>) shared(vel)
     {
       std::vector<Neighbour<D>> nb;
       detail::Candidates cand;

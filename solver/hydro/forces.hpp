@@ -97,7 +97,7 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
     const int n_groups = use_cells ? static_cast<int>(cell_nodes.size()) : n_active;
     const double half_lmin = 0.5 * tree.box().min_periodic_length();
     // Named shared: clang 14 does not capture into the region what only the generic lambda uses.
-#pragma omp parallel if (n_active > kParallelThreshold) shared(vel, dt_out)
+#pragma omp parallel if (n_active > kParallelPairThreshold<D>) shared(vel, dt_out)
     {
       std::vector<Neighbour<D>> nb;
       CellCache<D> cache;

@@ -7,6 +7,12 @@ namespace aprsph {
 
 // Below this many particles a pass runs on one thread: waking a team costs more than it saves.
 constexpr int kParallelThreshold = 4000;
+// The same for the neighbour passes (density, force, velocity gradient), whose cost per particle
+// is its pair loop: about 5 us in 3D, so two threads pay off from about a hundred particles
+// (a substep with 925 of 97 336 particles active ran on one thread below the general threshold).
+// 1D pair loops are short, so 1D keeps the general threshold.
+template <int D>
+constexpr int kParallelPairThreshold = D == 3 ? 128 : D == 2 ? 512 : kParallelThreshold;
 
 // Density and force passes walk the tree once per cell of at most this many particles and
 // filter a per-cell candidate cache for each particle (see NeighbourTree::collect_*).

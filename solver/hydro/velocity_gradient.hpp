@@ -25,7 +25,7 @@ void compute_velocity_gradient(ParticleSet<D>& p, const NeighbourTree<D>& tree, 
     const int n_groups = use_cells ? static_cast<int>(cell_nodes.size()) : static_cast<int>(active.size());
     const double half_lmin = 0.5 * tree.box().min_periodic_length();
     // vel named shared: clang 14 does not capture into the region what only nested lambdas use.
-#pragma omp parallel if (active.size() > static_cast<std::size_t>(kParallelThreshold)) shared(vel)
+#pragma omp parallel if (active.size() > static_cast<std::size_t>(kParallelPairThreshold<D>)) shared(vel)
     {
       std::vector<Neighbour<D>> nb;
       CellCache<D> cache;
