@@ -3,8 +3,10 @@
 // so the same particles give the same bits whatever the thread count, with compensated sums so a
 // drift of 1e-12 over 1e5 particles is physics, not summation error (a plain sum is good to N ulp).
 #pragma once
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <vector>
 
 #include "solver/core/compensated_sum.hpp"
 #include "solver/particles/particle_set.hpp"
@@ -59,18 +61,55 @@ struct Totals {
     c.angular_scale = lscale.value();
     return c;
   }
+  // Adds another set of sums (both parts of each, so the compensation carries over).
+  void merge(const Totals& o) {
+    auto both = [](CompensatedSum& a, const CompensatedSum& b) {
+      a.add(b.s);
+      a.add(b.c);
+    };
+    both(mass, o.mass);
+    for (int k = 0; k < 3; ++k) {
+      both(px[k], o.px[k]);
+      both(lx[k], o.lx[k]);
+    }
+    both(kinetic, o.kinetic);
+    both(thermal, o.thermal);
+    both(pscale, o.pscale);
+    both(lscale, o.lscale);
+  }
 };
+
+// The gas's sums in blocks of a fixed number of particles, whatever the thread count, each block's
+// sums then merged in block order: the same bits with any number of threads. In parallel because
+// the APR update takes these totals twice (10^6 particles: 11.7 ms each on one thread, 6.2 ms
+// on two, of the update's 61 ms).
+template <int D>
+Totals<D> gas_totals(const ParticleSet<D>& p) {
+  constexpr std::ptrdiff_t kBlock = 16384;
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size()), blocks = (n + kBlock - 1) / kBlock;
+  std::vector<Totals<D>> part(static_cast<std::size_t>(blocks));
+  const double *mass = p.mass.data(), *u = p.u.data();
+  const Vec<D>*pos = p.pos.data(), *vel = p.vel.data();
+#pragma omp parallel for schedule(static) if (blocks > 1)
+  for (std::ptrdiff_t b = 0; b < blocks; ++b) {
+    Totals<D> t;  // a local, which the compiler keeps in registers
+    const std::ptrdiff_t end = std::min(n, (b + 1) * kBlock);
+    for (std::ptrdiff_t i = b * kBlock; i < end; ++i) {
+      t.add_body(mass[i], pos[i], vel[i]);
+      t.thermal.add(mass[i] * u[i]);
+    }
+    part[static_cast<std::size_t>(b)] = t;
+  }
+  Totals<D> t;
+  for (const auto& q : part) t.merge(q);
+  return t;
+}
 
 }  // namespace detail
 
 template <int D>
 Conserved conserved_totals(const ParticleSet<D>& p) {
-  detail::Totals<D> t;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    t.add_body(p.mass[i], p.pos[i], p.vel[i]);
-    t.thermal.add(p.mass[i] * p.u[i]);
-  }
-  return t.value();
+  return detail::gas_totals(p).value();
 }
 
 // Gas and point masses together: their spins count in the angular momentum, the potential energy
@@ -78,11 +117,7 @@ Conserved conserved_totals(const ParticleSet<D>& p) {
 // momentum); with one, only the angular momentum about it is conserved.
 template <int D>
 Conserved conserved_totals(const ParticleSet<D>& p, const PointMassSet<D>& pm, const GravityConfig& g) {
-  detail::Totals<D> t;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    t.add_body(p.mass[i], p.pos[i], p.vel[i]);
-    t.thermal.add(p.mass[i] * p.u[i]);
-  }
+  detail::Totals<D> t = detail::gas_totals(p);
   for (std::size_t k = 0; k < pm.size(); ++k) {
     t.add_body(pm.mass[k], pm.pos[k], pm.vel[k]);
     if constexpr (D >= 2) {
