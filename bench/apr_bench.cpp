@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "solver/apr/apr.hpp"
+#include "solver/core/process_memory.hpp"
 
 using namespace aprsph;
 
@@ -78,16 +79,37 @@ struct ShareRow {
   long n = 0;
   double step_seconds = 0.0, apr_seconds = 0.0;
   long splits = 0, merges = 0;
+  // Peak resident set while the simulation is built and stepped, less the resident set before, over
+  // the particles at the end; the same lattice without the APR module beside it.
+  double bytes_per_particle = 0.0, bytes_per_particle_no_apr = 0.0;
 };
 
-// A Simulation<3> with Wendland C2 and the APR module; the first step makes the zone, the next
-// `steps` are timed in full (the step's own "apr" timer gives the module's share).
-ShareRow time_share(int side, int steps) {
-  Simulation<3> sim;
+// The lattice in a periodic Simulation<3> with Wendland C2 at h_fact 1.2, no modules yet.
+void lattice_simulation(Simulation<3>& sim, int side) {
   sim.box.periodic = {true, true, true};
   sim.hydro.kernel = kernels::KernelKind::wendland2;
   sim.hydro.h_fact = 1.2;
   lattice(sim.particles, side, sim.hydro.h_fact);
+}
+
+// Bytes per particle of `steps` steps of the lattice simulation without APR.
+double plain_bytes(int side, int steps) {
+  reset_peak_resident_set();
+  const double rss0 = process_status_bytes("VmRSS");
+  Simulation<3> sim;
+  lattice_simulation(sim, side);
+  sim.initialise();
+  for (int s = 0; s < steps; ++s) sim.step();
+  return (process_status_bytes("VmHWM") - rss0) / double(sim.particles.size());
+}
+
+// A Simulation<3> with Wendland C2 and the APR module; the first step makes the zone, the next
+// `steps` are timed in full (the step's own "apr" timer gives the module's share).
+ShareRow time_share(int side, int steps) {
+  reset_peak_resident_set();
+  const double rss0 = process_status_bytes("VmRSS");
+  Simulation<3> sim;
+  lattice_simulation(sim, side);
   auto cfg = band_config(1.0 / side);
   auto module = std::make_unique<Apr<3>>(cfg);
   Apr<3>* apr = module.get();
@@ -107,6 +129,7 @@ ShareRow time_share(int side, int steps) {
   row.apr_seconds = (sim.timers.seconds["apr"] - apr0) / steps;
   for (std::size_t e = e0; e < apr->ledger().entries().size(); ++e)
     row.splits += apr->ledger().entries()[e].splits, row.merges += apr->ledger().entries()[e].merges;
+  row.bytes_per_particle = (process_status_bytes("VmHWM") - rss0) / double(sim.particles.size());
   return row;
 }
 
@@ -146,13 +169,16 @@ int main(int argc, char** argv) {
     std::printf("worst cost growth per 4x N: %.2f (target <= 5, O(N log N))\n", worst_ratio);
   std::vector<ShareRow> share;
   std::printf("\nShare of a Simulation<3>::step (Wendland C2, h_fact 1.2)\n");
-  std::printf("%10s %12s %12s %8s %10s %10s\n", "N", "s/step", "apr s/step", "share", "splits", "merges");
+  std::printf("%10s %12s %12s %8s %10s %10s %8s %8s\n", "N", "s/step", "apr s/step", "share", "splits", "merges",
+              "B/part", "no APR");
   for (const int side : {46, 100}) {
     if (long(side) * side * side > max_n) break;
     share.push_back(time_share(side, 2));
+    share.back().bytes_per_particle_no_apr = plain_bytes(side, 3);
     const auto& r = share.back();
-    std::printf("%10ld %12.4f %12.5f %7.2f%% %10ld %10ld\n", r.n, r.step_seconds, r.apr_seconds,
-                100.0 * r.apr_seconds / r.step_seconds, r.splits / 2, r.merges / 2);
+    std::printf("%10ld %12.4f %12.5f %7.2f%% %10ld %10ld %8.0f %8.0f\n", r.n, r.step_seconds, r.apr_seconds,
+                100.0 * r.apr_seconds / r.step_seconds, r.splits / 2, r.merges / 2, r.bytes_per_particle,
+                r.bytes_per_particle_no_apr);
   }
   if (!json.empty()) {
     std::ofstream f(json);
@@ -165,7 +191,9 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < share.size(); ++i)
       f << (i ? ",\n" : "\n") << "    {\"n\": " << share[i].n << ", \"kernel\": \"wendland2\", \"step_seconds\": "
         << share[i].step_seconds << ", \"apr_seconds\": " << share[i].apr_seconds
-        << ", \"share\": " << share[i].apr_seconds / share[i].step_seconds << "}";
+        << ", \"share\": " << share[i].apr_seconds / share[i].step_seconds
+        << ", \"bytes_per_particle\": " << share[i].bytes_per_particle
+        << ", \"bytes_per_particle_no_apr\": " << share[i].bytes_per_particle_no_apr << "}";
     f << "\n  ]\n}\n";
     if (!f) {
       std::fprintf(stderr, "cannot write %s\n", json.c_str());

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "solver/core/error.hpp"
+#include "solver/core/process_memory.hpp"
 #include "verification/registry.hpp"
 #include "verification/runner/run_loop.hpp"
 
@@ -42,29 +43,20 @@ double stage(const Simulation<3>& s, const char* name) {
   return it == s.timers.seconds.end() ? 0.0 : it->second;
 }
 
-// A line of /proc/self/status in bytes ("VmRSS", "VmHWM"); 0 where there is no such file.
-double status_bytes(const std::string& key) {
-  std::ifstream f("/proc/self/status");
-  for (std::string line; std::getline(f, line);)
-    if (line.rfind(key + ":", 0) == 0) return 1024.0 * std::stod(line.substr(key.size() + 1));
-  return 0.0;
-}
-// Sets the peak resident set (VmHWM) back to the current one (Linux: 5 written to clear_refs).
-void reset_peak_rss() {
-  std::ofstream f("/proc/self/clear_refs");
-  if (f) f << "5";
-}
-
 // Phantom's figures for the side-by-side 3D Sod table, quoted from the performance issue (Phantom
 // at commit f68ddd74, gfortran 12 -O3 with OpenMP, 2 threads, on a 2-core machine of this kind,
 // idle): its time per particle-step, steps and L1 errors at t = 0.2 (none quoted with Wendland C2).
+// Phantom ran with its default options, whose viscosity floor is alpha = 1 (the minimum of its
+// switch; Phantom's documented default input file); aprsph's default floor is alpha_min = 0, so the
+// table runs the quintic both ways: with the floor at 1 the two codes take the same number of steps.
 struct PhantomFigures {
   const char* kernel;
-  double h_fact;
+  double h_fact, alpha_min;
   double us_per_particle_step, steps, l1_rho, l1_vx;
 };
-constexpr PhantomFigures kPhantom[] = {{"quintic", 1.0, 11.9, 310, 3.85e-3, 5.42e-3},
-                                       {"wendland2", 1.3, NAN, NAN, NAN, NAN}};
+constexpr PhantomFigures kPhantom[] = {{"quintic", 1.0, 0.0, 11.9, 310, 3.85e-3, 5.42e-3},
+                                       {"quintic", 1.0, 1.0, 11.9, 310, 3.85e-3, 5.42e-3},
+                                       {"wendland2", 1.3, 0.0, NAN, NAN, NAN, NAN}};
 
 // One 3D sod_shock run with `overrides`, kernel and h_fact, in a temporary folder removed after it;
 // its result.json (a run that did not finish is an error).
@@ -86,25 +78,30 @@ json run_sod(const std::vector<std::string>& overrides, const std::string& kerne
 }
 
 // 3D Sod in Phantom's setup (sod_shock's d3_phantom runs: nx 128, 82 944 particles, gamma 5/3) to
-// t = 0.2 with each kernel of kPhantom.
+// t = 0.2 with each row of kPhantom. "t ratio" compares time to solution: our wall time against
+// Phantom's steps x N x its time per particle-step.
 json phantom_table() {
   json rows = json::array();
   std::printf("\n3D Sod, Phantom's setup, t = 0.2, %d threads (Phantom: 2 threads, quoted)\n", omp_get_max_threads());
-  std::printf("%-10s %6s %8s %7s %10s %10s %12s %9s %8s %10s %10s %9s\n", "kernel", "h_fact", "N", "steps",
-              "L1(rho)", "L1(v_x)", "us/(N step)", "wall s", "Phantom", "L1(rho)", "L1(v_x)", "ratio");
+  std::printf("%-10s %6s %5s %8s %6s %10s %10s %12s %8s | %8s %6s %10s %10s %8s %8s\n", "kernel", "h_fact", "a_min",
+              "N", "steps", "L1(rho)", "L1(v_x)", "us/(N step)", "wall s", "Phantom", "steps", "L1(rho)", "L1(v_x)",
+              "ratio", "t ratio");
   for (const auto& ph : kPhantom) {
-    const json r = run_sod({"nx=128", "gamma=1.6666666666666667"}, ph.kernel, ph.h_fact);
+    const json r = run_sod({"nx=128", "gamma=1.6666666666666667", "alpha_min=" + std::to_string(ph.alpha_min)},
+                           ph.kernel, ph.h_fact);
     const json& m = r["metrics"];
     const double n = r["n_particles"].get<double>(), steps = m["steps"].get<double>();
-    const double us = 1e6 / m["updates_per_second"].get<double>();
-    std::printf("%-10s %6.2f %8.0f %7.0f %10.3e %10.3e %12.3f %9.1f %8.1f %10.3e %10.3e %9.2f\n", ph.kernel, ph.h_fact, n,
-                steps, m["rho_l1"].get<double>(), m["v_l1"].get<double>(), us, m["wall_seconds"].get<double>(),
-                ph.us_per_particle_step, ph.l1_rho, ph.l1_vx, us / ph.us_per_particle_step);
-    rows.push_back({{"kernel", ph.kernel}, {"h_fact", ph.h_fact}, {"n_particles", n}, {"steps", steps},
-                    {"rho_l1", m["rho_l1"]}, {"v_l1", m["v_l1"]}, {"us_per_particle_step", us},
-                    {"wall_seconds", m["wall_seconds"]}, {"cpu_seconds", m.value("cpu_seconds", NAN)},
+    const double us = 1e6 / m["updates_per_second"].get<double>(), wall = m["wall_seconds"].get<double>();
+    const double phantom_wall = ph.steps * n * ph.us_per_particle_step * 1e-6;
+    std::printf("%-10s %6.2f %5.1f %8.0f %6.0f %10.3e %10.3e %12.3f %8.1f | %8.1f %6.0f %10.3e %10.3e %8.2f %8.2f\n",
+                ph.kernel, ph.h_fact, ph.alpha_min, n, steps, m["rho_l1"].get<double>(), m["v_l1"].get<double>(), us,
+                wall, ph.us_per_particle_step, ph.steps, ph.l1_rho, ph.l1_vx, us / ph.us_per_particle_step,
+                wall / phantom_wall);
+    rows.push_back({{"kernel", ph.kernel}, {"h_fact", ph.h_fact}, {"alpha_min", ph.alpha_min}, {"n_particles", n},
+                    {"steps", steps}, {"rho_l1", m["rho_l1"]}, {"v_l1", m["v_l1"]}, {"us_per_particle_step", us},
+                    {"wall_seconds", wall}, {"cpu_seconds", m.value("cpu_seconds", NAN)},
                     {"phantom", {{"us_per_particle_step", ph.us_per_particle_step}, {"steps", ph.steps},
-                                 {"rho_l1", ph.l1_rho}, {"v_l1", ph.l1_vx}}}});
+                                 {"rho_l1", ph.l1_rho}, {"v_l1", ph.l1_vx}, {"wall_seconds", phantom_wall}}}});
   }
   return rows;
 }
@@ -122,8 +119,8 @@ int run_bench(const BenchOptions& opt) {
               "us/(N step)", "B/part");
   for (double target : opt.sizes) {
     const int n = std::max(4, static_cast<int>(std::lround(std::cbrt(target))));
-    const double rss0 = status_bytes("VmRSS");
-    reset_peak_rss();
+    reset_peak_resident_set();
+    const double rss0 = process_status_bytes("VmRSS");
     auto sim = lattice(n, opt);
     sim.initialise();
     sim.timers.seconds.clear();
@@ -131,7 +128,7 @@ int run_bench(const BenchOptions& opt) {
     for (int s = 0; s < opt.steps; ++s) sim.step();
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double N = static_cast<double>(sim.particles.size());
-    const double bytes = (status_bytes("VmHWM") - rss0) / N;
+    const double bytes = (process_status_bytes("VmHWM") - rss0) / N;
     const double upd = N * opt.steps;
     const double dens = upd / stage(sim, "density"), force = upd / stage(sim, "force"), step = upd / total;
     std::printf("%10.0f %14.4g %14.4g %14.4g %10.3f %12.3f %9.0f\n", N, dens, force, step, total / opt.steps,
