@@ -30,7 +30,8 @@ double bytes_per_particle(const std::vector<Module>& modules) {
   // Simulation: predicted velocities and energies, the previous divergence (and nu of the
   // physical viscosity).
   const double driver = sizeof(Vec<D>) + 2 * kD + (p.enabled(Module::viscosity) ? kD : 0.0);
-  // TimestepState (bin, t_begin, length, dt_wanted, rho_last, h_last), and its copy in a remap.
+  // TimestepState (bin, t_begin, length, dt_wanted, rho_last, h_last), and its copy in a remap;
+  // global steps keep only bin and dt_wanted, so for them this bounds the term from above.
   const double steps = 2.0 * (1 + 2 * sizeof(Tick) + 3 * kD);
   // Tree: permutation, slot, positions, h, and about 2 n / leaf size nodes.
   using Tree = NeighbourTree<D>;

@@ -62,7 +62,7 @@ void Simulation<D>::inherit_accreted_force(std::size_t k, int i) {
   Vec<D> f = p.mass[i] * p.acc[i];
   if (p.enabled(Module::gravity)) f -= p.mass[i] * p.acc_ext[i];
   // Individual timesteps: the step i would have opened is not chosen yet; its last one stands in.
-  if (integrator.individual_timesteps && ts_.size() == p.size())
+  if (integrator.individual_timesteps && ts_.length.size() == p.size())
     f *= 0.5 * static_cast<double>(ts_.length[i]) * tick_;
   pm_inherited_[k] += f;
   Vec3 x = Vec3::Zero(), f3 = Vec3::Zero();
@@ -134,7 +134,7 @@ double Simulation<D>::gravity_stage(const std::vector<int>& active) {
   double dt = INFINITY;
   timed("gravity", [&] {
     particles.enable(Module::gravity);
-    ts_.resize(particles.size());
+    resize_timestep_state();
     dt = add_point_mass_gravity(particles, point_masses, gravity, active, &ts_.dt_wanted, hydro.c_force,
                                 defects.point_mass_pull_factor);
     dt_pm_ = point_mass_accelerations(point_masses, gravity, defects.point_mass_mutual_factor);
@@ -208,7 +208,7 @@ void Simulation<D>::restore_timestep_state(std::vector<double> dt_wanted, std::v
   if (dt_wanted.size() != particles.size() || bin.size() != particles.size())
     throw InputError("the restart timestep state does not match the particle count");
   ts_ = TimestepState{};
-  ts_.resize(particles.size());
+  resize_timestep_state();
   ts_.dt_wanted = std::move(dt_wanted);
   ts_.bin = std::move(bin);
 }
@@ -233,7 +233,7 @@ void Simulation<D>::derivatives(double dt_switch) {
   timed("switch", [&] { update_viscosity_switch(particles, hydro, u_pred_, divv_old_, dt_switch, active, defects); });
   viscosity_stage(active);
   ForceResult fr;
-  ts_.resize(particles.size());
+  resize_timestep_state();
   timed("force", [&] {
     fr = compute_forces(particles, tree_, hydro, vel_pred_, u_pred_, active, &ts_.dt_wanted, defects, &nu_,
                        &force_ws_);
@@ -283,7 +283,7 @@ double Simulation<D>::step(double dt_limit) {
 template <int D>
 double Simulation<D>::global_step(double dt_limit) {
   auto& p = particles;
-  ts_.resize(p.size());
+  resize_timestep_state();
   const bool changed = apply_modules();  // modules may also lower dt_next (e.g. a lockstep twin)
   double dt = follow_dt_limit && std::isfinite(dt_limit) ? dt_limit : std::min(dt_next, dt_limit);
   if (!follow_dt_limit && dt_limit < dt_next) ++timers.counts["dt_cut_by_output"];
@@ -373,6 +373,7 @@ template <int D>
 double Simulation<D>::block_step(double dt_limit) {
   auto& p = particles;
   if (ts_.size() != p.size()) refresh_derivatives();  // e.g. after a restart: dt criteria needed
+  resize_timestep_state();  // the per-step arrays, absent after global steps
   double dt_lo = INFINITY, dt_hi = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (p.fixed[i]) continue;
@@ -452,9 +453,10 @@ bool Simulation<D>::apply_modules() {
   }
   const std::vector<int> fresh = ts_.remap(ids_before, particles.id);
   for (int i : fresh) {
+    ts_.bin[i] = -1;  // marks "new": choose_bins puts it on the shortest bin in use
+    if (!ts_.individual) continue;
     ts_.t_begin[i] = tick_now_;
     ts_.length[i] = 0;
-    ts_.bin[i] = -1;  // marks "new": choose_bins puts it on the shortest bin in use
     ts_.rho_last[i] = particles.rho[i];
     ts_.h_last[i] = particles.h[i];
   }

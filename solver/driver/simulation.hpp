@@ -168,6 +168,11 @@ class Simulation {
   std::vector<Vec<D>> pm_wake_shift_;  // the point masses' share of wake-up drift corrections
   std::map<Tick, std::vector<Vec<D>>> pm_history_;  // point-mass positions at this block's sync points
   TimestepState ts_;       // per-particle bins (kept in particle order through every reorder)
+  // ts_ sized to the particles, with the arrays this integrator needs (TimestepState::individual).
+  void resize_timestep_state() {
+    ts_.individual = integrator.individual_timesteps;
+    ts_.resize(particles.size());
+  }
   Tick tick_now_ = 0;      // position within the current block
   double tick_ = 0.0;      // seconds per tick in the current block
   double block_t0_ = 0.0;  // time at the start of the current block

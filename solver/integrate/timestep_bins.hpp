@@ -77,13 +77,21 @@ struct TimestepState {
   std::vector<std::int8_t> bin;
   std::vector<Tick> t_begin, length;
   std::vector<double> dt_wanted, rho_last, h_last;
+  // False for global steps, which need only bin and dt_wanted: t_begin, length, rho_last and
+  // h_last stay empty (32 of the 41 bytes per particle).
+  bool individual = true;
 
   std::size_t size() const { return bin.size(); }
   void resize(std::size_t n) {
     bin.resize(n, 0);
+    dt_wanted.resize(n, INFINITY);
+    if (!individual) {
+      for (auto* v : {&t_begin, &length}) std::vector<Tick>().swap(*v);
+      for (auto* v : {&rho_last, &h_last}) std::vector<double>().swap(*v);
+      return;
+    }
     t_begin.resize(n, 0);
     length.resize(n, bins::kBlockTicks);
-    dt_wanted.resize(n, INFINITY);
     rho_last.resize(n, 0.0);
     h_last.resize(n, 0.0);
   }
@@ -108,6 +116,7 @@ struct TimestepState {
     where.reserve(old_ids.size());
     for (std::size_t k = 0; k < old_ids.size(); ++k) where.emplace(old_ids[k], k);
     TimestepState out;
+    out.individual = individual;
     out.resize(new_ids.size());
     std::vector<int> fresh;
     for (std::size_t k = 0; k < new_ids.size(); ++k) {
@@ -117,9 +126,10 @@ struct TimestepState {
         continue;
       }
       out.bin[k] = bin[it->second];
+      out.dt_wanted[k] = dt_wanted[it->second];
+      if (!individual) continue;
       out.t_begin[k] = t_begin[it->second];
       out.length[k] = length[it->second];
-      out.dt_wanted[k] = dt_wanted[it->second];
       out.rho_last[k] = rho_last[it->second];
       out.h_last[k] = h_last[it->second];
     }
@@ -130,6 +140,7 @@ struct TimestepState {
  private:
   template <class T, class Index>
   static void permute(std::vector<T>& v, const std::vector<Index>& order) {
+    if (v.empty()) return;  // an array global steps do not keep
     std::vector<T> tmp(order.size());
     for (std::size_t k = 0; k < order.size(); ++k) tmp[k] = v[order[k]];
     v.swap(tmp);
