@@ -45,19 +45,35 @@ TEST(TimestepBins, BlockIsShortestStepTimesAPowerOfTwo) {
 }
 
 TEST(TimestepState, FollowsReorderAndRemapsById) {
-  TimestepState s;
-  s.resize(3);
-  for (int i = 0; i < 3; ++i) {
-    s.bin[i] = static_cast<std::int8_t>(i);
-    s.dt_wanted[i] = 10.0 + i;
+  // Individual steps keep every array; global steps only bin and dt_wanted, the rest stays empty.
+  for (const bool individual : {true, false}) {
+    TimestepState s;
+    s.individual = individual;
+    s.resize(3);
+    EXPECT_EQ(s.t_begin.size(), individual ? 3u : 0u);
+    EXPECT_EQ(s.rho_last.size(), individual ? 3u : 0u);
+    for (int i = 0; i < 3; ++i) {
+      s.bin[i] = static_cast<std::int8_t>(i);
+      s.dt_wanted[i] = 10.0 + i;
+      if (individual) s.h_last[i] = 20.0 + i;
+    }
+    s.reorder(std::vector<std::size_t>{2, 0, 1});
+    EXPECT_EQ(s.bin[0], 2);
+    EXPECT_EQ(s.dt_wanted[1], 10.0);
+    if (individual) {
+      EXPECT_EQ(s.h_last[0], 22.0);
+    }
+    const std::vector<std::uint64_t> before{7, 8, 9}, after{8, 42, 7};
+    const auto fresh = s.remap(before, after);
+    ASSERT_EQ(fresh.size(), 1u);
+    EXPECT_EQ(fresh[0], 1);
+    EXPECT_EQ(s.bin[0], 0);  // id 8 was entry 1 = old bin 0
+    EXPECT_EQ(s.bin[2], 2);  // id 7
+    EXPECT_EQ(s.dt_wanted[2], 12.0);
+    EXPECT_EQ(s.individual, individual);
+    EXPECT_EQ(s.length.size(), individual ? 3u : 0u);
+    if (individual) {
+      EXPECT_EQ(s.h_last[2], 22.0);
+    }
   }
-  s.reorder(std::vector<std::size_t>{2, 0, 1});
-  EXPECT_EQ(s.bin[0], 2);
-  EXPECT_EQ(s.dt_wanted[1], 10.0);
-  const std::vector<std::uint64_t> before{7, 8, 9}, after{8, 42, 7};
-  const auto fresh = s.remap(before, after);
-  ASSERT_EQ(fresh.size(), 1u);
-  EXPECT_EQ(fresh[0], 1);
-  EXPECT_EQ(s.bin[0], 0);  // id 8 was entry 1 = old bin 0
-  EXPECT_EQ(s.bin[2], 2);  // id 7
 }
