@@ -104,7 +104,8 @@ double plain_bytes(int side, int steps) {
 }
 
 // A Simulation<3> with Wendland C2 and the APR module; the first step makes the zone, the next
-// `steps` are timed in full (the step's own "apr" timer gives the module's share).
+// `steps` are timed in full. The module's share is its own "apr" timer plus the "remap" that its
+// new and removed particles cost the Simulation (carrying each particle's timestep state over).
 ShareRow time_share(int side, int steps) {
   reset_peak_resident_set();
   const double rss0 = process_status_bytes("VmRSS");
@@ -119,14 +120,15 @@ ShareRow time_share(int side, int steps) {
   // Move the region a lattice spacing per step whatever the step length.
   apr->config().regions[0].velocity = Vec<3>(1.0 / side / sim.dt_next, 0.0, 0.0);
   apr->config().regions[0].centre -= apr->config().regions[0].velocity * sim.time;
-  const double apr0 = sim.timers.seconds["apr"];
+  auto apr_time = [&] { return sim.timers.seconds["apr"] + sim.timers.seconds["remap"]; };
+  const double apr0 = apr_time();
   const std::size_t e0 = apr->ledger().entries().size();
   const double t0 = now();
   for (int s = 0; s < steps; ++s) sim.step();
   ShareRow row;
   row.n = long(side) * side * side;
   row.step_seconds = (now() - t0) / steps;
-  row.apr_seconds = (sim.timers.seconds["apr"] - apr0) / steps;
+  row.apr_seconds = (apr_time() - apr0) / steps;
   for (std::size_t e = e0; e < apr->ledger().entries().size(); ++e)
     row.splits += apr->ledger().entries()[e].splits, row.merges += apr->ledger().entries()[e].merges;
   row.bytes_per_particle = (process_status_bytes("VmHWM") - rss0) / double(sim.particles.size());

@@ -451,7 +451,8 @@ bool Simulation<D>::apply_modules() {
     if (pm_changed) refresh_point_mass_gravity(particles, point_masses, gravity, synchronised_particles());
     return false;
   }
-  const std::vector<int> fresh = ts_.remap(ids_before, particles.id);
+  std::vector<int> fresh;
+  timed("remap", [&] { fresh = ts_.remap(ids_before, particles.id); });
   for (int i : fresh) {
     ts_.bin[i] = -1;  // marks "new": choose_bins puts it on the shortest bin in use
     if (!ts_.individual) continue;

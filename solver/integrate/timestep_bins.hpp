@@ -112,32 +112,57 @@ struct TimestepState {
   // the indices whose id is new (children, merged particles), which get the defaults.
   template <class Id>
   std::vector<int> remap(const std::vector<Id>& old_ids, const std::vector<Id>& new_ids) {
-    std::unordered_map<Id, std::size_t> where;
-    where.reserve(old_ids.size());
-    for (std::size_t k = 0; k < old_ids.size(); ++k) where.emplace(old_ids[k], k);
+    const std::vector<std::ptrdiff_t> from = old_index(old_ids, new_ids);
     TimestepState out;
     out.individual = individual;
     out.resize(new_ids.size());
     std::vector<int> fresh;
     for (std::size_t k = 0; k < new_ids.size(); ++k) {
-      const auto it = where.find(new_ids[k]);
-      if (it == where.end()) {
+      const std::ptrdiff_t o = from[k];
+      if (o < 0) {
         fresh.push_back(static_cast<int>(k));
         continue;
       }
-      out.bin[k] = bin[it->second];
-      out.dt_wanted[k] = dt_wanted[it->second];
+      out.bin[k] = bin[o];
+      out.dt_wanted[k] = dt_wanted[o];
       if (!individual) continue;
-      out.t_begin[k] = t_begin[it->second];
-      out.length[k] = length[it->second];
-      out.rho_last[k] = rho_last[it->second];
-      out.h_last[k] = h_last[it->second];
+      out.t_begin[k] = t_begin[o];
+      out.length[k] = length[o];
+      out.rho_last[k] = rho_last[o];
+      out.h_last[k] = h_last[o];
     }
     *this = std::move(out);
     return fresh;
   }
 
  private:
+  // For each new id its index among the old ids, -1 if it is new. The particles a module keeps
+  // stay in order and new ids exceed every old one (the id counter only grows), so one walk over
+  // both lists pairs them; a list that breaks either rule takes a hash map. The walk is linear and
+  // needs no map: a hash map of 10^6 ids cost 26 ms, 1% of a step, and 40 bytes per particle.
+  template <class Id>
+  static std::vector<std::ptrdiff_t> old_index(const std::vector<Id>& old_ids, const std::vector<Id>& new_ids) {
+    std::vector<std::ptrdiff_t> from(new_ids.size(), -1);
+    if (old_ids.empty()) return from;
+    const Id newest_old = *std::max_element(old_ids.begin(), old_ids.end());
+    std::size_t w = 0;
+    bool walked = true;
+    for (std::size_t k = 0; k < new_ids.size() && walked; ++k) {
+      if (new_ids[k] > newest_old) continue;
+      while (w < old_ids.size() && old_ids[w] != new_ids[k]) ++w;
+      if (w == old_ids.size()) walked = false;
+      else from[k] = static_cast<std::ptrdiff_t>(w++);
+    }
+    if (walked) return from;
+    std::unordered_map<Id, std::size_t> where;
+    where.reserve(old_ids.size());
+    for (std::size_t k = 0; k < old_ids.size(); ++k) where.emplace(old_ids[k], k);
+    for (std::size_t k = 0; k < new_ids.size(); ++k) {
+      const auto it = where.find(new_ids[k]);
+      from[k] = it == where.end() ? -1 : static_cast<std::ptrdiff_t>(it->second);
+    }
+    return from;
+  }
   template <class T, class Index>
   static void permute(std::vector<T>& v, const std::vector<Index>& order) {
     if (v.empty()) return;  // an array global steps do not keep

@@ -77,3 +77,24 @@ TEST(TimestepState, FollowsReorderAndRemapsById) {
     }
   }
 }
+
+TEST(TimestepState, RemapWalksKeptParticlesInOrder) {
+  // The fast walk (kept particles in order, new ids above every old one) and the hash map (any
+  // other list) give the same answer.
+  TimestepState s;
+  s.resize(4);
+  for (int i = 0; i < 4; ++i) s.dt_wanted[i] = 10.0 + i;
+  TimestepState t = s;
+  const std::vector<std::uint64_t> before{7, 8, 9, 3};
+  auto fresh = s.remap(before, std::vector<std::uint64_t>{7, 9, 3, 50});  // 8 removed, 50 new
+  ASSERT_EQ(fresh, std::vector<int>{3});
+  EXPECT_EQ(s.dt_wanted[0], 10.0);
+  EXPECT_EQ(s.dt_wanted[1], 12.0);
+  EXPECT_EQ(s.dt_wanted[2], 13.0);
+  // A new id below the newest old one (5) and a kept one out of order (3 before 9): the map.
+  fresh = t.remap(before, std::vector<std::uint64_t>{3, 5, 9, 7});
+  ASSERT_EQ(fresh, std::vector<int>{1});
+  EXPECT_EQ(t.dt_wanted[0], 13.0);
+  EXPECT_EQ(t.dt_wanted[2], 12.0);
+  EXPECT_EQ(t.dt_wanted[3], 10.0);
+}
