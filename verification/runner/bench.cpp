@@ -46,9 +46,9 @@ double stage(const Simulation<3>& s, const char* name) {
 // Phantom's figures for the side-by-side 3D Sod table, quoted from the performance issue (Phantom
 // at commit f68ddd74, gfortran 12 -O3 with OpenMP, 2 threads, on a 2-core machine of this kind,
 // idle): its time per particle-step, steps and L1 errors at t = 0.2 (none quoted with Wendland C2).
-// Phantom ran with its default options, whose viscosity floor is alpha = 1 (the minimum of its
-// switch; Phantom's documented default input file); aprsph's default floor is alpha_min = 0, so the
-// table runs the quintic both ways: with the floor at 1 the two codes take the same number of steps.
+// The issue does not list Phantom's options. Phantom's documented default input sets the minimum of
+// its viscosity switch to alpha = 1, aprsph's default floor is alpha_min = 0, and with the floor at 1
+// aprsph takes Phantom's number of steps (307 against 310), so the table runs the quintic both ways.
 struct PhantomFigures {
   const char* kernel;
   double h_fact, alpha_min;
