@@ -198,6 +198,58 @@ APRSPH_PROBLEM(apr_static_box) {
        "rms over the whole box; Phantom's tube at rest with Wendland C2 (sod_shock d3_rest_apr_n64) gives "
        "v_rms 1.64e-2 over the tube, 2.39e-2 in the zone",
        {asym}},
+      // The whole box (issue 19's targets: every particle at every step within 1% of rho0, every
+      // shell one lattice h wide about the zone centre within 0.3% on average, rms speed 1e-3 c_s):
+      // regression bounds at ~1.3x the measured value where a target is not met.
+      {"rho_dev_max_d1", "rho_dev_max", "d1_l1_refine", CheckKind::below, 0.0167, 0.0, st,
+       "worst particle anywhere at any step, 1D: measured 1.28%, in the h ramp 0.05 inside the boundary (the "
+       "band's own peak 1.16%); target 1% not met; bound 1.3x; an asymmetric split gives 16.2%",
+       {asym}},
+      {"shell_mean_max_d1", "shell_mean_max", "d1_l1_refine", CheckKind::below, 0.0165, 0.0, st,
+       "largest mean drho/rho0 of a shell one lattice h wide, 1D: measured 1.27% at r = 0.20 (the ramp's "
+       "equilibrium offset inside the zone); target 0.3% not met; bound 1.3x; an asymmetric split gives 8.0%",
+       {asym}},
+      {"v_noise_d1", "v_noise", "d1_l1_refine", CheckKind::below, 0.0062, 0.0, st,
+       "peak rms speed / c_s over the box, 1D: measured 0.477%; target 0.1% not met; bound 1.3x; an asymmetric "
+       "split gives 2.8%",
+       {asym}},
+      {"rho_dev_max_d1_l3", "rho_dev_max", "d1_l3_refine", CheckKind::below, 0.093, 0.0, st,
+       "three nested levels, 1D (no h ramp in nested shells): worst particle 7.12% at the boundaries; target 1% "
+       "not met; bound 1.3x; an asymmetric split gives 27.7%",
+       {asym}},
+      {"rho_dev_max_d1_derefine", "rho_dev_max", "d1_l1_derefine", CheckKind::below, 0.0215, 0.0, st,
+       "derefined zone, 1D: worst particle 1.65% at the boundary; target 1% not met; bound 1.3x; the density "
+       "sum without the particle's own W(0) gives 36%",
+       {"density_no_self"}},
+      {"rho_dev_max_d2", "rho_dev_max", "d2_l1_refine", CheckKind::below, 0.0375, 0.0, st,
+       "worst particle anywhere at any step, 2D: measured 2.88% at the zone centre two steps in, where the "
+       "parents' tangential split directions wind round the centre (band peak 0.57%); target 1% not met; bound "
+       "1.3x; an asymmetric split gives 7.27%",
+       {asym}},
+      {"v_noise_d2", "v_noise", "d2_l1_refine", CheckKind::below, 0.0059, 0.0, st,
+       "peak rms speed / c_s over the box, 2D: measured 0.453%; target 0.1% not met; bound 1.3x; an asymmetric "
+       "split gives 1.47%",
+       {asym}},
+      {"rho_dev_max_d3", "rho_dev_max", "d3_l1_refine", CheckKind::below, 0.010, 0.0, st,
+       "worst particle anywhere at any step, 3D 10^3 to t = 0.3: measured 0.81%, in the band; bound: the "
+       "issue's 1% (16^3 to t = 1 does not meet it: rho_dev_max_d3_n16); an asymmetric split gives 11.1%",
+       {asym}},
+      {"shell_mean_max_d3", "shell_mean_max", "d3_l1_refine", CheckKind::below, 0.010, 0.0, st,
+       "largest shell mean, 3D 10^3: measured 0.77% at the zone centre; target 0.3% not met; bound 1.3x; an "
+       "asymmetric split gives 5.7%",
+       {asym}},
+      {"rho_dev_max_d3_n16", "rho_dev_max", "d3_l1_refine_n16", CheckKind::below, 0.0245, 0.0, {Tier::standard, Tier::full},
+       "3D 16^3 to t = 1: worst particle 1.88% at the zone centre at t = 0.18 (band peak 0.49%); target 1% not "
+       "met; bound 1.3x; an asymmetric split gives 19.3%",
+       {asym}},
+      {"rho_dev_max_d2_l3", "rho_dev_max", "d2_l3_refine", CheckKind::below, 0.24, 0.0, {Tier::standard, Tier::full},
+       "three nested levels, 2D: worst particle 18.5% at the centre (shell mean there 11.2%); target 1% not met "
+       "by a factor 18; bound 1.3x; an asymmetric split gives 42.6%",
+       {asym}},
+      {"rho_dev_max_d2_derefine", "rho_dev_max", "d2_l1_derefine", CheckKind::below, 0.16, 0.0, {Tier::standard, Tier::full},
+       "derefined zone, 2D: worst particle 12.3% at the boundary in the first steps (shell mean 3.8%, rms speed "
+       "3.2% of c_s); target 1% not met; bound 1.3x; the density sum without its own W(0) gives 26.8%",
+       {"density_no_self"}},
       {"energy_d1", "energy_drift_max", "d1_l1_refine", CheckKind::conservation_bound, 3.5e-5, 0.0, st,
        "splits conserve kinetic + thermal exactly (ledger 0); what is left is leapfrog error of the relaxing "
        "children: largest over the run measured 2.64e-5, as at the end (bound 1.33x; 4.4e-5 with separation-only relaxation, 3.2e-5 with "

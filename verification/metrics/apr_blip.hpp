@@ -89,14 +89,49 @@ double rms_speed(const ParticleSet<D>& p) {
   return k ? std::sqrt(s / k) : 0.0;
 }
 
+// Mean drho/rho in shells of width w about c (shell k holds distances [k w, (k+1) w), periodic
+// separation), the largest |mean| over every shell holding a particle, and that shell's inner
+// radius. Per-particle peaks hide a systematic offset (a dipole at a boundary, a zone's interior
+// off rho0) within particle noise; a shell mean shows it.
+struct ShellMean {
+  double peak = 0.0, radius = 0.0;
+};
+template <int D>
+ShellMean shell_mean_peak(const ParticleSet<D>& p, const Box<D>& box, const Vec<D>& c, double w,
+                          const DensityRef<D>& ref, double t) {
+  std::vector<double> sum;
+  std::vector<long> count;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.fixed[i]) continue;
+    const double r = ref(p.pos[i], t);
+    if (!(r > 0.0 && std::isfinite(r))) continue;
+    const std::size_t k = static_cast<std::size_t>(box.separation(p.pos[i], c).norm() / w);
+    if (k >= sum.size()) sum.resize(k + 1, 0.0), count.resize(k + 1, 0);
+    sum[k] += p.rho[i] / r - 1.0;
+    ++count[k];
+  }
+  ShellMean s;
+  for (std::size_t k = 0; k < sum.size(); ++k) {
+    if (count[k] == 0) continue;
+    const double mean = std::abs(sum[k] / static_cast<double>(count[k]));
+    if (mean > s.peak) s.peak = mean, s.radius = static_cast<double>(k) * w;
+  }
+  return s;
+}
+
 // Samples the blip before every step (add it before the Apr module, so it sees densities that
-// belong to the positions) and keeps the peaks. `centre(t)` and `radii` describe the zone.
+// belong to the positions) and keeps the peaks. `centre(t)` and `radii` describe the zone; with
+// `shell_width` > 0 it also keeps the largest shell mean (shell_mean_peak) over the run.
 template <int D>
 class BlipProbe : public StepModule<D> {
  public:
   BlipProbe(std::function<Vec<D>(double)> centre, std::vector<double> radii, DensityRef<D> ref,
-            std::function<Vec<D>(const Vec<D>&, double)> v_ref = {})
-      : centre_(std::move(centre)), radii_(std::move(radii)), ref_(std::move(ref)), v_ref_(std::move(v_ref)) {}
+            std::function<Vec<D>(const Vec<D>&, double)> v_ref = {}, double shell_width = 0.0)
+      : centre_(std::move(centre)),
+        radii_(std::move(radii)),
+        ref_(std::move(ref)),
+        v_ref_(std::move(v_ref)),
+        shell_width_(shell_width) {}
   const char* name() const override { return "blip_probe"; }
   void before_step(Simulation<D>& sim) override {
     if (sim.step_count == 0) return;  // the initial densities predate any split
@@ -118,6 +153,10 @@ class BlipProbe : public StepModule<D> {
       ++k;
     }
     v_rms_peak = std::max(v_rms_peak, k ? std::sqrt(s / k) : 0.0);
+    if (shell_width_ > 0.0) {
+      const ShellMean m = shell_mean_peak(sim.particles, sim.box, centre_(sim.time), shell_width_, ref_, sim.time);
+      if (m.peak > shell.peak) shell = m, shell_time = sim.time;
+    }
     ++samples;
   }
   // The peaks so far, so a restarted run reports the peaks over the whole run.
@@ -128,6 +167,9 @@ class BlipProbe : public StepModule<D> {
     out["blip_probe.background_rms"] = peak.background_rms;
     out["blip_probe.v_rms_peak"] = v_rms_peak;
     out["blip_probe.samples"] = static_cast<double>(samples);
+    out["blip_probe.shell_mean_peak"] = shell.peak;
+    out["blip_probe.shell_mean_radius"] = shell.radius;
+    out["blip_probe.shell_mean_time"] = shell_time;
   }
   void load_state(const std::map<std::string, double>& in) override {
     if (!in.count("blip_probe.samples")) return;  // none saved: a fresh probe
@@ -142,16 +184,22 @@ class BlipProbe : public StepModule<D> {
     peak.background_rms = get("background_rms");
     v_rms_peak = get("v_rms_peak");
     samples = static_cast<long>(get("samples"));
+    shell.peak = get("shell_mean_peak");
+    shell.radius = get("shell_mean_radius");
+    shell_time = get("shell_mean_time");
   }
   BlipStats peak;
   double v_rms_peak = 0.0;
   long samples = 0;
+  ShellMean shell;  // the largest shell mean so far, and when it was seen
+  double shell_time = 0.0;
 
  private:
   std::function<Vec<D>(double)> centre_;
   std::vector<double> radii_;
   DensityRef<D> ref_;
   std::function<Vec<D>(const Vec<D>&, double)> v_ref_;
+  double shell_width_ = 0.0;
 };
 
 }  // namespace aprsph::verification

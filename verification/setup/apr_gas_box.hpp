@@ -59,8 +59,10 @@ void setup_gas_box(const ParamSet& ps, Simulation<D>& sim, bool fresh,
   }
   const Box<D> box = sim.box;
   // The probes go first, so they sample densities that belong to the positions (before a split).
+  // Shell means about the zone centre in shells one lattice h wide.
   sim.add_module(std::make_unique<BlipProbe<D>>([ps, box](double t) { return apr_centre_at<D>(ps, box, t); },
-                                                apr_radii(ps), [rho0](const Vec<D>&, double) { return rho0; }));
+                                                apr_radii(ps), [rho0](const Vec<D>&, double) { return rho0; },
+                                                nullptr, sim.hydro.h_fact / ps.integer("nx")));
   if (more_probes) more_probes(sim);
   add_apr_module(ps, sim);
 }
@@ -91,6 +93,16 @@ Measurement measure_gas_box(const ParamSet& ps, const Simulation<D>& sim) {
   r["blip_rms"] = std::max(now.blip_rms, probe ? probe->peak.blip_rms : 0.0);
   r["background_rms"] = std::max(now.background_rms, probe ? probe->peak.background_rms : 0.0);
   r["background_max"] = std::max(now.background_max, probe ? probe->peak.background_max : 0.0);
+  // The whole box: the worst particle anywhere (band or not) at any sample time, and the largest
+  // mean of drho/rho0 in a shell one lattice h wide about the zone centre, with where and when.
+  r["rho_dev_max"] = std::max(r["blip_max"], r["background_max"]);
+  const ShellMean shell_now = shell_mean_peak<D>(p, sim.box, centre, sim.hydro.h_fact / ps.integer("nx"),
+                                                 [rho0](const Vec<D>&, double) { return rho0; }, sim.time);
+  const bool probe_peak = probe && probe->shell.peak > shell_now.peak;
+  r["shell_mean_max"] = probe_peak ? probe->shell.peak : shell_now.peak;
+  r["shell_mean_radius"] = probe_peak ? probe->shell.radius : shell_now.radius;
+  r["shell_mean_time"] = probe_peak ? probe->shell_time : sim.time;
+  r["shell_mean_end"] = shell_now.peak;
   const Dipole dip = boundary_dipole<D>(p, sim.box, centre, radii, [rho0](const Vec<D>&, double) { return rho0; },
                                         sim.time);
   r["dipole_inside"] = dip.inside;

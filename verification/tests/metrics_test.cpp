@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "verification/metrics/apr_blip.hpp"
 #include "verification/metrics/blip.hpp"
 #include "verification/metrics/convergence.hpp"
 #include "verification/metrics/fourier.hpp"
@@ -60,6 +61,33 @@ TEST(Blip, SeparatesBandFromBackground) {
   EXPECT_NEAR(b.background_rms, 1e-3, 1e-15);
   EXPECT_EQ(b.band_count, 100);
   EXPECT_NEAR(b.ratio(), 50.0, 1e-9);
+}
+
+// Shells about the centre, through the periodic edge: the largest |mean| wins over a larger single
+// particle in a fuller shell, fixed particles and declined references are left out.
+TEST(Blip, ShellMeanPeakAveragesEachShell) {
+  aprsph::ParticleSet<2> p;
+  aprsph::Box<2> box;
+  box.lo = aprsph::Vec<2>::Zero();
+  box.hi = aprsph::Vec<2>::Ones();
+  box.periodic.fill(true);
+  const aprsph::Vec<2> c(0.05, 0.5);
+  auto add = [&](double x, double y, double rho, bool fixed = false) {
+    p.append(aprsph::Vec<2>(x, y), aprsph::Vec<2>::Zero(), 1.0, 0.01, 1.0);
+    p.rho.back() = rho;
+    p.fixed.back() = fixed;
+  };
+  add(0.075, 0.5, 1.02);  // shell 0 (r = 0.025): mean +0.02
+  add(0.05, 0.475, 0.98);  // shell 0: the mean goes to 0
+  add(0.925, 0.5, 1.06);  // shell 2 (r = 0.125 through the edge): +0.06 with the next
+  add(0.05, 0.375, 0.98);  // shell 2: (0.06 - 0.02) / 2 = 0.02
+  add(0.05, 0.675, 1.03);  // shell 3 (r = 0.175): +0.03 alone, the peak
+  add(0.05, 0.85, 2.0, true);  // fixed: ignored
+  add(0.5, 0.5, 5.0);  // declined by the reference: ignored
+  const DensityRef<2> ref = [](const aprsph::Vec<2>& x, double) { return x[0] > 0.4 && x[0] < 0.6 ? NAN : 1.0; };
+  const ShellMean s = shell_mean_peak<2>(p, box, c, 0.05, ref, 0.0);
+  EXPECT_NEAR(s.peak, 0.03, 1e-12);
+  EXPECT_NEAR(s.radius, 0.15, 1e-12);
 }
 
 TEST(Fourier, RecoversAmplitudeAndPhaseOfBinnedCosine) {
