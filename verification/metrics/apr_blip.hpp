@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <map>
 #include <vector>
 
 #include "solver/core/error.hpp"
@@ -99,22 +100,31 @@ struct ShellMean {
 template <int D>
 ShellMean shell_mean_peak(const ParticleSet<D>& p, const Box<D>& box, const Vec<D>& c, double w,
                           const DensityRef<D>& ref, double t) {
-  std::vector<double> sum;
-  std::vector<long> count;
+  std::vector<double> index, delta;  // shell index and drho/rho of each counted particle
+  double top = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (p.fixed[i]) continue;
     const double r = ref(p.pos[i], t);
     if (!(r > 0.0 && std::isfinite(r))) continue;
-    const std::size_t k = static_cast<std::size_t>(box.separation(p.pos[i], c).norm() / w);
-    if (k >= sum.size()) sum.resize(k + 1, 0.0), count.resize(k + 1, 0);
-    sum[k] += p.rho[i] / r - 1.0;
-    ++count[k];
+    index.push_back(std::floor(box.separation(p.pos[i], c).norm() / w));
+    delta.push_back(p.rho[i] / r - 1.0);
+    top = std::max(top, index.back());
   }
   ShellMean s;
-  for (std::size_t k = 0; k < sum.size(); ++k) {
-    if (count[k] == 0) continue;
-    const double mean = std::abs(sum[k] / static_cast<double>(count[k]));
-    if (mean > s.peak) s.peak = mean, s.radius = static_cast<double>(k) * w;
+  auto consider = [&](double k, double sum, long count) {
+    const double mean = std::abs(sum / static_cast<double>(count));
+    if (mean > s.peak) s.peak = mean, s.radius = k * w;
+  };
+  if (top <= 4.0 * static_cast<double>(index.size()) + 64.0) {  // dense shells: an array
+    std::vector<double> sum(static_cast<std::size_t>(top) + 1, 0.0);
+    std::vector<long> count(sum.size(), 0);
+    for (std::size_t a = 0; a < index.size(); ++a) sum[static_cast<std::size_t>(index[a])] += delta[a], ++count[static_cast<std::size_t>(index[a])];
+    for (std::size_t k = 0; k < sum.size(); ++k)
+      if (count[k] > 0) consider(static_cast<double>(k), sum[k], count[k]);
+  } else {  // a width far below the distances (a scene put into other units): sparse, a map
+    std::map<double, std::pair<double, long>> shells;
+    for (std::size_t a = 0; a < index.size(); ++a) shells[index[a]].first += delta[a], ++shells[index[a]].second;
+    for (const auto& [k, shell] : shells) consider(k, shell.first, shell.second);
   }
   return s;
 }
