@@ -230,7 +230,7 @@ void Simulation<D>::derivatives(double dt_switch) {
   timers.counts["density_searches"] += ds.re_searches;
   // The tree's h must follow the new smoothing lengths for the symmetric force query.
   timed("tree", [&] { tree_.refit(particles.pos, particles.h); });
-  timed("switch", [&] { update_viscosity_switch(particles, hydro, u_pred_, divv_old_, dt_switch, active, defects); });
+  timed("switch", [&] { update_viscosity_switch(particles, hydro, u_pred_, divv_old_, dt_switch, active, defects, &ts_.dt_wanted); });
   viscosity_stage(active);
   ForceResult fr;
   resize_timestep_state();
@@ -669,7 +669,8 @@ void Simulation<D>::active_derivatives(const std::vector<int>& active) {
     std::map<Tick, std::vector<int>> by_length;
     for (int i : active) by_length[ts_.length[i]].push_back(i);
     for (const auto& [len, idx] : by_length)
-      update_viscosity_switch(p, hydro, u_pred_, divv_old_, static_cast<double>(len) * tick_, idx, defects);
+      update_viscosity_switch(p, hydro, u_pred_, divv_old_, static_cast<double>(len) * tick_, idx, defects,
+                              &ts_.dt_wanted);
   });
   viscosity_stage(active);
   ForceResult fr;

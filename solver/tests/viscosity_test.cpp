@@ -193,3 +193,24 @@ TEST(ShearWaveViscosity, DiscArtificialViscosityGateCatchesHalfViscosity) {
   EXPECT_GT(std::abs(av_ratio<2>({64, 8}, half_viscosity()) - 1.0), 0.05);
   EXPECT_GT(std::abs(av_ratio<3>({32, 8, 8}, half_viscosity()) - 1.0), 0.05);
 }
+
+// The switch's source over a sliver of a step: div v changes by noise (1e-7) over 1e-12 of time.
+// Over the step alone that is A = 1e5, h^2 A = 1e3 c^2, and alpha jumps to alpha_max; with the
+// interval floored at dt_wanted / 16 the source is 1.6e-4 and alpha stays near its start.
+TEST(ViscositySwitch, ASliverOfAStepDoesNotFireIt) {
+  ParticleSet<1> p;
+  p.append(Vec<1>(0.0), Vec<1>(0.0), 1.0, 0.1, 1.0);
+  p.rho[0] = 1.0;
+  p.alpha[0] = 0.0;
+  p.divv[0] = -1e-7;
+  HydroConfig cfg;
+  cfg.alpha_min = 0.0;
+  const std::vector<double> u{1.0}, divv_old{0.0};
+  const std::vector<int> active{0};
+  ParticleSet<1> q = p;
+  update_viscosity_switch(q, cfg, u, divv_old, 1e-12, active);
+  EXPECT_GT(q.alpha[0], 0.99 * cfg.alpha_max);
+  const std::vector<double> dt_wanted{1e-2};
+  update_viscosity_switch(p, cfg, u, divv_old, 1e-12, active, {}, &dt_wanted);
+  EXPECT_LT(p.alpha[0], 1e-5 * cfg.alpha_max);
+}
