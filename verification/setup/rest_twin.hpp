@@ -52,8 +52,12 @@ class RestTwin : public StepModule<D> {
   const Simulation<D>& at(double t) const {
     const double eps = 1e-12 * std::max(1.0, std::abs(t));
     while (t - twin_->time > eps) {
+      const double start = twin_->time;
       twin_->step(t - twin_->time);
-      if (std::abs(t - twin_->time) <= eps) twin_->time = t;
+      // A step that ends within 1e-7 of its length short of t lands on t: the two frames' steps
+      // differ by the h-rho tolerance (~1e-10 of a step), and the sliver of a step after it
+      // started another step sequence (galilean_invariance aprbox_d3_m1: 4e-3 apart by t = 0.5).
+      if (std::abs(t - twin_->time) <= std::max(eps, 1e-7 * (twin_->time - start))) twin_->time = t;
     }
     return *twin_;
   }
