@@ -33,11 +33,12 @@ RunSpec run(const std::string& label, long dim, long nx, long levels, const std:
 // The remedies compared in the full tier (1D and 2D, one level, refine): see the report table.
 // Each lists every setting that differs from the defaults (apr_params.hpp), so the names keep
 // their meaning when the defaults change. "off" turns off the default ramp, peak gradient, child
-// relaxation and children's alpha_max.
+// relaxation, children's alpha_max and curvature shift.
 const std::vector<std::pair<std::string, std::vector<std::string>>>& remedies() {
   using V = std::vector<std::string>;
   auto off = [](const V& v) {  // the remedy's own settings come last, so they win
-    V all{"apr.h_ramp=0", "apr.relax_iterations=0", "peak_gradient=false", "apr.child_alpha_max=false"};
+    V all{"apr.h_ramp=0", "apr.relax_iterations=0", "peak_gradient=false", "apr.child_alpha_max=false",
+          "apr.split_curvature=false"};
     all.insert(all.end(), v.begin(), v.end());
     return all;
   };
@@ -49,24 +50,34 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& remedies() 
       {"plain_numberh", off({"apr.split_h_factor=0.2", "apr.split_nn_factor=0.35", "apr.buffer=0",
                              "number_density_h=true"})},
       {"buffer_sep035", off({"apr.split_h_factor=1", "apr.split_nn_factor=0.35", "number_density_h=true"})},
-      {"ramp4_massh", {"apr.h_ramp=4", "apr.relax_iterations=0", "peak_gradient=false", "apr.child_alpha_max=false"}},
-      {"ramp8_massh", {"apr.relax_iterations=0", "peak_gradient=false", "apr.child_alpha_max=false"}},
+      {"ramp4_massh",
+       {"apr.h_ramp=4", "apr.relax_iterations=0", "peak_gradient=false", "apr.child_alpha_max=false",
+        "apr.split_curvature=false"}},
+      {"ramp8_massh",
+       {"apr.relax_iterations=0", "peak_gradient=false", "apr.child_alpha_max=false", "apr.split_curvature=false"}},
       {"ramp8_numberh",
-       {"number_density_h=true", "apr.relax_iterations=0", "peak_gradient=false", "apr.child_alpha_max=false"}},
-      {"ramp8_peak", {"apr.relax_iterations=0", "peak_gradient=true", "apr.child_alpha_max=false"}},
-      {"ramp8_relax20_parentalpha", {"apr.child_alpha_max=false"}},
-      {"ramp8_relax20", {}},  // the default (peak gradient in 1D only, children at alpha_max)
+       {"number_density_h=true", "apr.relax_iterations=0", "peak_gradient=false", "apr.child_alpha_max=false",
+        "apr.split_curvature=false"}},
+      {"ramp8_peak",
+       {"apr.relax_iterations=0", "peak_gradient=true", "apr.child_alpha_max=false", "apr.split_curvature=false"}},
+      {"ramp8_relax20_parentalpha", {"apr.child_alpha_max=false", "apr.split_curvature=false"}},
+      // The previous default (peak gradient in 1D only, children at alpha_max), and the default:
+      // the same with the curvature shift of the children (apr.split_curvature).
+      {"ramp8_relax20", {"apr.split_curvature=false"}},
+      {"ramp8_relax20_curvature", {}},
       // The previous default: relaxation of each pair's separation only, gradient limit 0.1.
-      {"ramp8_relax20_separation", {"apr.relax_translate=false", "apr.relax_gradient_limit=0.1"}},
-      {"ramp8_relax20_limit01", {"apr.relax_gradient_limit=0.1"}},
-      {"ramp8_relax20_peak", {"peak_gradient=true"}},
-      {"ramp8_relax20_nopeak", {"peak_gradient=false"}},
-      {"ramp8_relax20_boost12", {"apr.h_boost=1.2"}},
-      {"ramp8_relax20_hfact13", {"h_fact=1.3"}},
+      {"ramp8_relax20_separation",
+       {"apr.relax_translate=false", "apr.relax_gradient_limit=0.1", "apr.split_curvature=false"}},
+      {"ramp8_relax20_limit01", {"apr.relax_gradient_limit=0.1", "apr.split_curvature=false"}},
+      {"ramp8_relax20_peak", {"peak_gradient=true", "apr.split_curvature=false"}},
+      {"ramp8_relax20_nopeak", {"peak_gradient=false", "apr.split_curvature=false"}},
+      {"ramp8_relax20_boost12", {"apr.h_boost=1.2", "apr.split_curvature=false"}},
+      {"ramp8_relax20_hfact13", {"h_fact=1.3", "apr.split_curvature=false"}},
       // Wendland C4 needs no peak gradient against pairing at the ramp's h. Peak blip 1D 0.97%
       // (h_fact 1.4: 1.18%, at the coarse particle next to the boundary in the first step), 2D
       // 1.27% (1.86%), against the default's 1.16% and 0.67%; 1D energy drift 6.9e-4 (5.3e-5).
-      {"ramp8_relax20_wendland4_hfact15", {"kernel=wendland4", "h_fact=1.5", "peak_gradient=false"}},
+      {"ramp8_relax20_wendland4_hfact15",
+       {"kernel=wendland4", "h_fact=1.5", "peak_gradient=false", "apr.split_curvature=false"}},
       {"buffer_sep050_relax5", off({"number_density_h=true", "apr.relax_iterations=5", "apr.relax_factor=0.1", "apr.relax_gradient_limit=1e30"})},
       {"buffer_sep050_relax20", off({"number_density_h=true", "apr.relax_iterations=20", "apr.relax_factor=0.1",
                                            "apr.relax_gradient_limit=1e30"})},
@@ -154,7 +165,7 @@ APRSPH_PROBLEM(apr_static_box) {
        "spacings (round-off); an asymmetric split moves it 0.125",
        {asym}},
       {"com_d3", "com_drift", "d3_l1_refine", CheckKind::conservation_bound, 1e-10, 0.0, st,
-       "3D centre of mass: measured 2.1e-14 spacings; an asymmetric split moves it 2.1e-3", {asym}},
+       "3D centre of mass: measured 2.8e-14 spacings; an asymmetric split moves it 2.4e-3", {asym}},
       {"blip_max_d1", "blip_max", "d1_l1_refine", CheckKind::below, 0.015, 0.0, st,
        "peak |drho/rho| within 2h of the boundary, 1D, one level, 10 zone crossings: measured 1.16% with the "
        "defaults (h ramp, peak gradient, child relaxation with translation); 1.76% with separation-only "
@@ -163,14 +174,15 @@ APRSPH_PROBLEM(apr_static_box) {
        "target 1% not met in 1D; bound 1.3x; an asymmetric split gives 16.2%",
        {asym}},
       {"blip_max_d2", "blip_max", "d2_l1_refine", CheckKind::below, 0.0075, 0.0, st,
-       "2D disc zone: measured 0.57% with the defaults (0.93% with separation-only relaxation, 5.01% with "
-       "number-density h, 14.0% with mass-based h alone; without the merge buffer 2118%: hovering children "
-       "merged back); the issue's 1% is met here; bound 1.32x; an asymmetric split gives 4.03%",
+       "2D disc zone: measured 0.59% with the defaults (0.57% without the curvature shift, 0.93% with "
+       "separation-only relaxation, 5.01% with number-density h, 14.0% with mass-based h alone; without the "
+       "merge buffer 2118%: hovering children merged back); the issue's 1% is met here; bound 1.27x; an "
+       "asymmetric split gives 3.88%",
        {asym}},
       {"blip_max_d3", "blip_max", "d3_l1_refine", CheckKind::below, 0.010, 0.0, st,
-       "3D sphere zone, 10^3, t = 0.3: measured 0.81% with the defaults (2.66% with separation-only "
+       "3D sphere zone, 10^3, t = 0.3: measured 0.82% with the defaults (2.66% with separation-only "
        "relaxation, 4.18% without relaxation); bound: the issue's 1% (16^3 to t = 1: 0.49%, 24^3 to t = 5: "
-       "0.47%, standard and full tiers); an asymmetric split gives 11.1%",
+       "0.47%, standard and full tiers); an asymmetric split gives 11.2%",
        {asym}},
       {"blip_max_its_d1", "blip_max", "d1_l1_refine_its", CheckKind::below, 0.015, 0.0, st,
        "the 1D box with individual timesteps (the problem's default): measured 1.16% as with global steps; "
@@ -192,9 +204,9 @@ APRSPH_PROBLEM(apr_static_box) {
        "bound 1.22x; asymmetric split 1.68%",
        {asym}},
       {"v_noise_d3", "v_noise", "d3_l1_refine", CheckKind::below, 0.0023, 0.0, st,
-       "peak rms speed / c_s in gas that should be at rest, 3D: measured 0.169% (0.36% with separation-only "
+       "peak rms speed / c_s in gas that should be at rest, 3D: measured 0.170% (0.36% with separation-only "
        "relaxation, 1.53% with number-density h, 2.27% with mass-based h alone); bound 1.36x; asymmetric split "
-       "3.24%. Not comparable with Phantom's 1.2e-2 in its Sod tube: this is the quintic on a cubic lattice, "
+       "3.15%. Not comparable with Phantom's 1.2e-2 in its Sod tube: this is the quintic on a cubic lattice, "
        "rms over the whole box; Phantom's tube at rest with Wendland C2 (sod_shock d3_rest_apr_n64) gives "
        "v_rms 1.64e-2 over the tube, 2.39e-2 in the zone",
        {asym}},
@@ -221,30 +233,30 @@ APRSPH_PROBLEM(apr_static_box) {
        "derefined zone, 1D: worst particle 1.65% at the boundary; target 1% not met; bound 1.3x; the density "
        "sum without the particle's own W(0) gives 36%",
        {"density_no_self"}},
-      {"rho_dev_max_d2", "rho_dev_max", "d2_l1_refine", CheckKind::below, 0.0375, 0.0, st,
-       "worst particle anywhere at any step, 2D: measured 2.88% at the zone centre two steps in, where the "
-       "parents' tangential split directions wind round the centre (band peak 0.57%); target 1% not met; bound "
-       "1.3x; an asymmetric split gives 7.27%",
+      {"rho_dev_max_d2", "rho_dev_max", "d2_l1_refine", CheckKind::below, 0.028, 0.0, st,
+       "worst particle anywhere at any step, 2D: measured 2.15% at the zone centre at t = 0.19, where the "
+       "boundary's inward noise focuses (band peak 0.59%; 2.88% two steps in without the children's curvature "
+       "shift, whose pairs leave a hole there); target 1% not met; bound 1.3x; an asymmetric split gives 4.91%",
        {asym}},
-      {"v_noise_d2", "v_noise", "d2_l1_refine", CheckKind::below, 0.0059, 0.0, st,
-       "peak rms speed / c_s over the box, 2D: measured 0.453%; target 0.1% not met; bound 1.3x; an asymmetric "
-       "split gives 1.47%",
+      {"v_noise_d2", "v_noise", "d2_l1_refine", CheckKind::below, 0.0037, 0.0, st,
+       "peak rms speed / c_s over the box, 2D: measured 0.287% (0.453% without the curvature shift); target 0.1% "
+       "not met; bound 1.3x; an asymmetric split gives 1.35%",
        {asym}},
       {"rho_dev_max_d3", "rho_dev_max", "d3_l1_refine", CheckKind::below, 0.010, 0.0, st,
-       "worst particle anywhere at any step, 3D 10^3 to t = 0.3: measured 0.81%, in the band; bound: the "
-       "issue's 1% (16^3 to t = 1 does not meet it: rho_dev_max_d3_n16); an asymmetric split gives 11.1%",
+       "worst particle anywhere at any step, 3D 10^3 to t = 0.3: measured 0.82%, in the band; bound: the "
+       "issue's 1% (16^3 to t = 1 does not meet it: rho_dev_max_d3_n16); an asymmetric split gives 11.2%",
        {asym}},
       {"shell_mean_max_d3", "shell_mean_max", "d3_l1_refine", CheckKind::below, 0.010, 0.0, st,
        "largest shell mean, 3D 10^3: measured 0.77% at the zone centre; target 0.3% not met; bound 1.3x; an "
-       "asymmetric split gives 5.7%",
+       "asymmetric split gives 2.27%",
        {asym}},
       {"rho_dev_max_d3_n16", "rho_dev_max", "d3_l1_refine_n16", CheckKind::below, 0.0245, 0.0, {Tier::standard, Tier::full},
-       "3D 16^3 to t = 1: worst particle 1.88% at the zone centre at t = 0.18 (band peak 0.49%); target 1% not "
-       "met; bound 1.3x; an asymmetric split gives 19.3%",
+       "3D 16^3 to t = 1: worst particle 1.90% at the zone centre at t = 0.18, the boundary's inward noise "
+       "focusing (band peak 0.49%); target 1% not met; bound 1.29x; an asymmetric split gives 19.0%",
        {asym}},
-      {"rho_dev_max_d2_l3", "rho_dev_max", "d2_l3_refine", CheckKind::below, 0.24, 0.0, {Tier::standard, Tier::full},
-       "three nested levels, 2D: worst particle 18.5% at the centre (shell mean there 11.2%); target 1% not met "
-       "by a factor 18; bound 1.3x; an asymmetric split gives 42.6%",
+      {"rho_dev_max_d2_l3", "rho_dev_max", "d2_l3_refine", CheckKind::below, 0.26, 0.0, {Tier::standard, Tier::full},
+       "three nested levels, 2D: worst particle 20.2% at the centre (shell mean there 11.3%; 18.5% without the "
+       "curvature shift); target 1% not met by a factor 20; bound 1.3x; an asymmetric split gives 42.0%",
        {asym}},
       {"rho_dev_max_d2_derefine", "rho_dev_max", "d2_l1_derefine", CheckKind::below, 0.16, 0.0, {Tier::standard, Tier::full},
        "derefined zone, 2D: worst particle 12.3% at the boundary in the first steps (shell mean 3.8%, rms speed "

@@ -37,6 +37,12 @@ struct AprConfig {
   // Split separation d = min(split_h_factor h, split_nn_factor r_nn) between the two children.
   double split_h_factor = 0.2;
   double split_nn_factor = 0.35;
+  // Curvature correction (split_curvature_shift in apr_split.hpp): both children of a split also
+  // move by (a^2/2) div(t t), a = d/2, for the split direction field t of the zone (tangent
+  // planes of concentric spheres), which cancels the second-order density change of splitting
+  // along a field that turns; the shifts of all children of one update then lose their net
+  // centre of mass and spin (restore_centre_and_spin). Off: Nealon & Price's placement.
+  bool split_curvature = false;
   // Viscosity alpha new children start with at least (negative: the parent's). The catalogue
   // uses alpha_max: the switch then decays it over ~h / (0.1 c_s), and the split noise with it
   // (1D Sod in the zone: L1(v) 1.45e-2 -> 9.1e-3, L1(rho) 5.80e-3 -> 4.99e-3).

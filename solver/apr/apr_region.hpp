@@ -42,13 +42,14 @@ struct AprRegion {
   Vec<D> update_centre(const ParticleSet<D>& p, const Box<D>& box, double t, const PointMassSet<D>* pm = nullptr);
 
   // Number of zones containing x whose radii are offset by dr (dr > 0 grows every zone; used for
-  // the merge hysteresis). Also returns the outward unit normal n = (x - c)/|x - c|. Test-only:
+  // the merge hysteresis). Also returns the outward unit normal n = (x - c)/|x - c| and r = |x - c|. Test-only:
   // `raw_distance` (InjectedDefects::apr_zone_raw_distance) measures x - c without the minimum
   // image, right only while the zone keeps clear of the periodic edges.
   int depth(const Vec<D>& x, const Vec<D>& c, const Box<D>& box, double dr, Vec<D>* normal = nullptr,
-            bool raw_distance = false) const {
+            bool raw_distance = false, double* distance = nullptr) const {
     const Vec<D> s = raw_distance ? Vec<D>(x - c) : box.separation(x, c);
     const double r = s.norm();
+    if (distance) *distance = r;
     if (normal) {
       if (r > 0.0) *normal = s / r;
       else *normal = Vec<D>::UnitX();  // at the centre every direction is normal to the boundary

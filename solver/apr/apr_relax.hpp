@@ -46,10 +46,18 @@ void restore_centre_and_spin(const ParticleSet<D>& p, const std::vector<std::siz
   constexpr int kSpin = D == 3 ? 3 : (D == 2 ? 1 : 0);
   constexpr int kK = D + kSpin;
   using Mat = Eigen::Matrix<double, D, kK>;
+  // Velocities relative to the particles' mass-weighted mean: with sum m dx' = 0 the spin
+  // constraint is the same, and a uniform boost changes the solve only by rounding (in a fast
+  // frame, a disc's orbit, the absolute velocities made spin columns of the bulk speed's size
+  // whose differences carry the constraint).
+  Vec<D> mean_v = Vec<D>::Zero();
+  double mass = 0.0;
+  for (const std::size_t i : idx) mean_v += p.mass[i] * p.vel[i], mass += p.mass[i];
+  if (mass > 0.0) mean_v /= mass;
   auto b_of = [&](std::size_t i) {
     Mat b = Mat::Zero();
     b.template leftCols<D>().setIdentity();
-    const Vec<D>& v = p.vel[i];
+    const Vec<D> v = p.vel[i] - mean_v;
     if constexpr (D == 2) {
       b(0, 2) = v[1];
       b(1, 2) = -v[0];
@@ -82,9 +90,12 @@ void restore_centre_and_spin(const ParticleSet<D>& p, const std::vector<std::siz
 // (s_a(h_own) - s_b(h_own))/2 + [relax_translate] (s_a(h_ramp) + s_b(h_ramp))/2, b by the mirror
 // image of the first term and the same second term, each child at most a quarter of the pair's
 // separation in all; then the translations are corrected by restore_centre_and_spin.
+// `placed`, if given, is each pair's common shift since the split (the curvature correction):
+// the parents' gradient is taken with the pairs where the parents were.
 template <int D>
 void relax_children(ParticleSet<D>& p, const Box<D>& box, const AprConfig<D>& cfg,
-                    const std::vector<std::array<std::size_t, 2>>& pairs) {
+                    const std::vector<std::array<std::size_t, 2>>& pairs,
+                    const std::vector<Vec<D>>* placed = nullptr) {
   if (cfg.relax_iterations <= 0 || pairs.empty()) return;
   NeighbourTree<D> tree;
   tree.build(p.pos, p.h, box);
@@ -109,8 +120,10 @@ void relax_children(ParticleSet<D>& p, const Box<D>& box, const AprConfig<D>& cf
   std::unordered_map<int, int> pair_of;
   for (std::size_t c = 0; c < n; ++c) pair_of[static_cast<int>(idx[c])] = static_cast<int>(c / 2);
   std::vector<Vec<D>> centre(pairs.size());
-  for (std::size_t k = 0; k < pairs.size(); ++k)
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
     centre[k] = p.pos[pairs[k][0]] + 0.5 * box.separation(p.pos[pairs[k][1]], p.pos[pairs[k][0]]);
+    if (placed) centre[k] -= (*placed)[k];
+  }
   kernels::dispatch<D>(cfg.kernel, [&](auto kern) {
     using K = decltype(kern);
     // The density gradient the parents gave before the split, at child c's place and at the

@@ -107,25 +107,61 @@ Vec<D> nth_split_direction(const Vec<D>& n, ParticleId id, int k, const Vec<D>& 
   return n;
 }
 
+// Common shift of both children of a split along t = nth_split_direction(k) at distance r from
+// the zone centre (normal n), half-separation a (AprConfig::split_curvature). Children at x +- a t
+// change the kernel density at second order by (a^2/2) d_i d_j (rho t_i t_j); a common shift xi
+// changes it by -div(rho xi), so xi = (a^2/2) div(t t) cancels it in uniform gas. For the field
+// of this rule (tangent to the spheres about the centre; in 3D the golden angle averages t t
+// to (I - n n)/2 over neighbouring parents) div(t t) = -n/r; for the normal (a later split of
+// several levels at once) div(n n) = (D - 1) n/r. Without it a whole zone split at once is
+// short of mass by a^2/(2 r^2) in 3D (1.2% 1.6 spacings from the centre of a 16^3 box), and in
+// 2D every tangential split pushes its pair out by a^2/(2r), which leaves a hole at the centre
+// (2D static box: -3.4% at the central children). Capped at r/4 (r -> 0).
+template <int D>
+Vec<D> split_curvature_shift(const Vec<D>& n, double r, double a, int k) {
+  if constexpr (D == 1) {
+    return Vec<D>::Zero();
+  } else {
+    if (!(r > 0.0)) return Vec<D>::Zero();
+    const bool normal_split = k % D == D - 1;
+    const double xi = std::min((normal_split ? 0.5 * (D - 1) : -0.5) * a * a / r, 0.25 * r);
+    return std::max(xi, -0.25 * r) * n;
+  }
+}
+
 // Splits i (repeatedly, a level per round) until every descendant reaches its target level.
 // `r_dir[a]` is the nearest-neighbour distance along the a-th direction of nth_split_direction
 // (all r_nn of i at first); a split along a sets it to the children's separation, so the next
 // split along a halves it again while the other directions keep theirs. `leaves`, if given,
-// receives the pairs made by the last split of each branch (the new children).
+// receives the pairs made by the last split of each branch (the new children) and `moves` (with
+// AprConfig::split_curvature) each pair's summed curvature shift, its own and its ancestors'.
 template <int D>
 long split_to_target(ParticleSet<D>& p, const Box<D>& box, const AprZones<D>& zones, const AprConfig<D>& cfg,
                      std::size_t i, std::array<double, D> r_dir, int k = 0, Vec<D> previous = Vec<D>::Zero(),
-                     std::vector<std::array<std::size_t, 2>>* leaves = nullptr) {
+                     std::vector<std::array<std::size_t, 2>>* leaves = nullptr,
+                     std::vector<Vec<D>>* moves = nullptr, Vec<D> carried = Vec<D>::Zero()) {
   Vec<D> n;
-  if (p.level[i] >= zones.target(p.pos[i], 0.0, &n) || p.level[i] >= cfg.max_level) return 0;
+  double r = 0.0;
+  if (p.level[i] >= zones.target(p.pos[i], 0.0, &n, &r) || p.level[i] >= cfg.max_level) return 0;
   const int axis = k % D;
   const double d = std::min(cfg.split_h_factor * p.h[i], cfg.split_nn_factor * r_dir[axis]);
   const Vec<D> t = nth_split_direction<D>(n, p.id[i], k, previous);
   const std::size_t b = split_once(p, box, i, t, d, cfg.defects, cfg.child_alpha);
+  if (cfg.split_curvature) {
+    const Vec<D> xi = split_curvature_shift<D>(n, r, 0.5 * d, k);
+    for (const std::size_t c : {i, b}) {
+      p.pos[c] += xi;
+      box.wrap(p.pos[c]);
+    }
+    carried += xi;
+  }
   r_dir[axis] = std::min(r_dir[axis], d);
-  const long below = split_to_target<D>(p, box, zones, cfg, i, r_dir, k + 1, t, leaves) +
-                     split_to_target<D>(p, box, zones, cfg, b, r_dir, k + 1, t, leaves);
-  if (below == 0 && leaves) leaves->push_back({i, b});
+  const long below = split_to_target<D>(p, box, zones, cfg, i, r_dir, k + 1, t, leaves, moves, carried) +
+                     split_to_target<D>(p, box, zones, cfg, b, r_dir, k + 1, t, leaves, moves, carried);
+  if (below == 0 && leaves) {
+    leaves->push_back({i, b});
+    if (moves) moves->push_back(carried);
+  }
   return 1 + below;
 }
 
@@ -134,7 +170,8 @@ long split_to_target(ParticleSet<D>& p, const Box<D>& box, const AprZones<D>& zo
 template <int D>
 long split_particles(ParticleSet<D>& p, const Box<D>& box, const AprZones<D>& zones, const AprConfig<D>& cfg,
                      const NeighbourTree<D>* tree, const std::vector<int>* candidates,
-                     std::vector<std::array<std::size_t, 2>>* leaves = nullptr) {
+                     std::vector<std::array<std::size_t, 2>>* leaves = nullptr,
+                     std::vector<Vec<D>>* moves = nullptr) {
   const std::size_t n0 = p.size();
   const std::size_t n_cand = candidates ? candidates->size() : n0;
   std::vector<std::size_t> todo;
@@ -157,7 +194,7 @@ long split_particles(ParticleSet<D>& p, const Box<D>& box, const AprZones<D>& zo
   for (std::size_t k = 0; k < todo.size(); ++k) {
     std::array<double, D> r_dir;
     r_dir.fill(r_nn[k]);
-    splits += split_to_target<D>(p, box, zones, cfg, todo[k], r_dir, 0, Vec<D>::Zero(), leaves);
+    splits += split_to_target<D>(p, box, zones, cfg, todo[k], r_dir, 0, Vec<D>::Zero(), leaves, moves);
   }
   return splits;
 }

@@ -117,13 +117,31 @@ AprLedger apr_update(ParticleSet<D>& p, const Box<D>& box, AprConfig<D>& cfg, do
   const AprTotals before = apr_totals(p);
   const std::size_t n0 = p.size();
   std::vector<std::array<std::size_t, 2>> leaves;
-  ledger.splits = split_particles(p, box, zones, cfg, tree, active, cfg.relax_iterations > 0 ? &leaves : nullptr);
+  std::vector<Vec<D>> moves;
+  const bool want_leaves = cfg.relax_iterations > 0 || cfg.split_curvature;
+  ledger.splits = split_particles(p, box, zones, cfg, tree, active, want_leaves ? &leaves : nullptr,
+                                  cfg.split_curvature ? &moves : nullptr);
+  if (cfg.split_curvature && !leaves.empty()) {
+    // The curvature shifts moved the new children's centre of mass (and r x m v): take the
+    // smallest mass-weighted correction that restores both.
+    std::vector<std::size_t> idx;
+    std::vector<Vec<D>> dx;
+    for (std::size_t k = 0; k < leaves.size(); ++k)
+      for (const std::size_t c : leaves[k]) idx.push_back(c), dx.push_back(moves[k]);
+    std::vector<Vec<D>> kept = dx;
+    restore_centre_and_spin(p, idx, kept);
+    for (std::size_t c = 0; c < idx.size(); ++c) {
+      p.pos[idx[c]] += kept[c] - dx[c];
+      box.wrap(p.pos[idx[c]]);
+    }
+    for (std::size_t k = 0; k < leaves.size(); ++k) moves[k] = 0.5 * (kept[2 * k] + kept[2 * k + 1]);
+  }
   if (!leaves.empty()) {  // the children relax at the h they will have: their ramp scale first
     std::vector<std::size_t> children;
     for (const auto& [a, b] : leaves) children.insert(children.end(), {a, b});
     set_h_scale(p, zones, cfg, &children);
   }
-  relax_children(p, box, cfg, leaves);
+  if (cfg.relax_iterations > 0) relax_children(p, box, cfg, leaves, cfg.split_curvature ? &moves : nullptr);
 
   // Candidates for merging: the active particles and every child made by the split.
   std::vector<char> is_candidate(p.size(), active ? 0 : 1);

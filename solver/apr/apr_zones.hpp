@@ -16,17 +16,21 @@ class AprZones {
 
   // Target level at x. `margin` >= 0 moves every boundary by that distance towards the coarse
   // side (outwards when refining, inwards when derefining), which is the merge hysteresis.
-  // `normal` receives the boundary normal of the region that decides the level.
-  int target(const Vec<D>& x, double margin = 0.0, Vec<D>* normal = nullptr) const {
+  // `normal` receives the boundary normal of the region that decides the level, `distance` the
+  // distance from that region's centre.
+  int target(const Vec<D>& x, double margin = 0.0, Vec<D>* normal = nullptr, double* distance = nullptr) const {
     const double dr = cfg_.mode == AprMode::refine ? margin : -margin;
     int best = 0, owner = -1;
     for (std::size_t r = 0; r < centres_.size(); ++r) {
       const int d = cfg_.regions[r].depth(x, centres_[r], box_, dr, nullptr, cfg_.defects.apr_zone_raw_distance);
       if (owner < 0 || d > best) best = d, owner = static_cast<int>(r);
     }
-    if (normal) {
-      if (owner >= 0) cfg_.regions[owner].depth(x, centres_[owner], box_, dr, normal, cfg_.defects.apr_zone_raw_distance);
-      else *normal = Vec<D>::UnitX();
+    if (normal || distance) {
+      Vec<D> n = Vec<D>::UnitX();
+      double r = 0.0;
+      if (owner >= 0) cfg_.regions[owner].depth(x, centres_[owner], box_, dr, &n, cfg_.defects.apr_zone_raw_distance, &r);
+      if (normal) *normal = n;
+      if (distance) *distance = r;
     }
     // Several regions: the deepest zone wins (finest level refining, coarsest derefining).
     return cfg_.mode == AprMode::refine ? std::min(best, cfg_.max_level)

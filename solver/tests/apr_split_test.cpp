@@ -181,6 +181,69 @@ TEST(AprSplit, ChildrenLieAlongTheBoundary) {
   EXPECT_LE(std::abs(split_direction<2>(Vec<2>(0.6, 0.8), 3).dot(Vec<2>(0.6, 0.8))), 1e-15);
 }
 
+// The curvature correction: its formula, and a whole zone split at once with it. Children then
+// sit at their parent's distance from the zone centre to O(a^4/r^3), where plain tangential
+// children sit a^2/(2r) farther out; the new children's centre of mass and angular momentum stay
+// as they were (random velocities, so the spin constraint is not trivial).
+template <int D>
+void expect_curvature_keeps_radii(unsigned seed) {
+  const Vec<D> n = Vec<D>::Unit(0);
+  EXPECT_NEAR(split_curvature_shift<D>(n, 0.2, 0.01, 0).dot(n), -0.5 * 1e-4 / 0.2, 1e-15);
+  EXPECT_NEAR(split_curvature_shift<D>(n, 0.2, 0.01, D - 1).dot(n), 0.5 * (D - 1) * 1e-4 / 0.2, 1e-15);
+  if constexpr (D == 3) EXPECT_NEAR(split_curvature_shift<D>(n, 0.2, 0.01, 1).dot(n), -0.5 * 1e-4 / 0.2, 1e-15);
+  EXPECT_EQ(split_curvature_shift<D>(n, 0.0, 0.01, 0).norm(), 0.0);
+  EXPECT_NEAR(split_curvature_shift<D>(n, 0.01, 0.05, 0).dot(n), -0.25 * 0.01, 1e-15);  // the cap
+  for (const bool on : {false, true}) {
+    Box<D> box;
+    auto p = random_scene<D>(D == 2 ? 16 : 8, seed, box);
+    AprConfig<D> cfg;
+    AprRegion<D> r;
+    r.centre = Vec<D>::Constant(0.5);
+    r.inner_radius = 0.35;
+    cfg.regions.push_back(r);
+    cfg.split_curvature = on;
+    std::map<ParticleId, Vec<D>> parent_x;
+    for (std::size_t i = 0; i < p.size(); ++i) parent_x[p.id[i]] = p.pos[i];
+    auto mass_moment = [&p] {  // no particle leaves [0.1, 0.9]^D, so nothing wraps
+      Vec<D> s = Vec<D>::Zero();
+      for (std::size_t i = 0; i < p.size(); ++i) s += p.mass[i] * p.pos[i];
+      return s;
+    };
+    const Vec<D> moment_a = mass_moment();
+    const AprTotals a = apr_totals(p);
+    const AprLedger l = apr_update(p, box, cfg, 0.0);
+    EXPECT_LE((mass_moment() - moment_a).norm(), 1e-15);
+    const AprTotals b = apr_totals(p);
+    ASSERT_GT(l.splits, 10);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_LE(std::abs(b.momentum[k] - a.momentum[k]), 1e-14 * a.momentum_scale);
+      EXPECT_LE(std::abs(b.angular_momentum[k] - a.angular_momentum[k]), 1e-13 * a.angular_scale);
+    }
+    // (r_child - r_parent) / (a^2 / (2 r_parent)), averaged: 1 for plain tangential children, 0
+    // with the shift (single children also take the spin restoration's small rotation).
+    double sum = 0.0;
+    long count = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (p.level[i] == 0) continue;
+      const Vec<D> x0 = parent_x[p.parent_id[i]];
+      const double r0 = (x0 - r.centre).norm();
+      const double a2 = (p.pos[i] - x0).squaredNorm();
+      if (r0 < 4.0 * std::sqrt(a2)) continue;  // near the centre the shift is capped
+      sum += ((p.pos[i] - r.centre).norm() - r0) / (0.5 * a2 / r0);
+      ++count;
+    }
+    ASSERT_GT(count, 10);
+    if (on) {
+      EXPECT_LT(std::abs(sum / count), 0.05);
+    } else {
+      EXPECT_GT(sum / count, 0.95);
+    }
+  }
+}
+
+TEST(AprSplit, CurvatureShiftKeepsEachChildAtItsParentsRadius2D) { expect_curvature_keeps_radii<2>(21); }
+TEST(AprSplit, CurvatureShiftKeepsEachChildAtItsParentsRadius3D) { expect_curvature_keeps_radii<3>(22); }
+
 // Several levels in one update: the k-th split of a particle turns to the directions not yet
 // used (2D: tangent, then normal), each halving the spacing along its own direction, so the four
 // grandchildren of a lattice particle form the half-spacing square and not a line.

@@ -32,6 +32,7 @@ const std::map<std::string, std::string>& table() {
       {"apr.relax_iterations", "iterations"},
       {"apr.relax_translate", "-"},
       {"apr.shell_width", "length"},
+      {"apr.split_curvature", "-"},
       {"apr.split_h_factor", "h"},
       {"apr.split_nn_factor", "r_nn"},
       {"apr.velocity_x", "velocity"},

@@ -50,6 +50,9 @@ inline void declare_apr_params(ParamSet& p, long levels = 0, double radius = 0.2
   p.declare("apr.split_h_factor", 1.0, "child separation d = min(split_h_factor h, split_nn_factor r_nn)",
             P::greater_than(0.0));
   p.declare("apr.split_nn_factor", 0.5, "see apr.split_h_factor", P::in_range(1e-6, 0.5));
+  p.declare("apr.split_curvature", true,
+            "children also shift by (a^2/2) div(t t), cancelling the density change of splitting along the "
+            "zone's turning tangent field (false: Nealon & Price's placement)");
   p.declare("apr.child_alpha_max", true, "new children start with the viscosity alpha_max (false: the parent's alpha)");
   p.declare("apr.energy_merge", true, "merge puts mu/2 |dv|^2 into heat (energy conserving)");
   p.declare("apr.angular", std::string("report"),
@@ -140,6 +143,7 @@ AprConfig<D> apr_config_from(const ParamSet& p, const Box<D>& box) {
   c.buffer = p.real("apr.buffer");
   c.split_h_factor = p.real("apr.split_h_factor");
   c.split_nn_factor = p.real("apr.split_nn_factor");
+  c.split_curvature = p.boolean("apr.split_curvature");
   c.child_alpha = p.boolean("apr.child_alpha_max") ? p.real("alpha_max") : -1.0;
   c.energy_conserving_merge = p.boolean("apr.energy_merge");
   c.angular_mode = p.text("apr.angular") == "redistribute" ? AngularMode::redistribute : AngularMode::report;
