@@ -241,11 +241,11 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
 // Cullen & Dehnen (2010, MNRAS 408, 669) viscosity switch, eqs. 12-14, with the limiter xi = 1
 // and the source A = max(-d(div v)/dt, 0) taken as a time difference of div v over the step.
 // `dt_wanted` (each particle's own criterion step), if given, floors the difference's interval
-// at dt_wanted / 16: a sliver of a step (one cut to reach a stop a hair after a step's end)
+// at dt_wanted / 1024: a sliver of a step (one cut to reach a stop a hair after a step's end)
 // divides div v's noise (the h-rho tolerance's) by almost nothing, and alpha jumped to alpha_max
-// (galilean_invariance aprbox_d3_m1: 1.0 after a twin's extra step). A bin is at most 2x below
-// dt_wanted; a step 16x short comes from such a cut, or from the limiter waking a particle for a
-// much faster neighbour, where the source is then underestimated for that one step.
+// (galilean_invariance aprbox_d3_m1: 1.0 after a twin's extra step). The limiter does shorten
+// physical steps 16x and more below dt_wanted (a floor at dt_wanted / 16 moved the 2D Toro-3
+// shock from 2.9e-3 to 2.1e-3 of its travel); at 1024x no smoke run changed.
 template <int D>
 void update_viscosity_switch(ParticleSet<D>& p, const HydroConfig& cfg, const std::vector<double>& u,
                              const std::vector<double>& divv_old, double dt, const std::vector<int>& active,
@@ -262,7 +262,7 @@ void update_viscosity_switch(ParticleSet<D>& p, const HydroConfig& cfg, const st
     const double h = p.h[i];
     double interval = dt;
     if (dt_wanted && static_cast<std::size_t>(i) < dt_wanted->size() && std::isfinite((*dt_wanted)[i]))
-      interval = std::max(dt, (*dt_wanted)[i] / 16.0);
+      interval = std::max(dt, (*dt_wanted)[i] / 1024.0);
     const double ddivv = interval > 0.0 ? (p.divv[i] - divv_old[i]) / interval : 0.0;
     const double A = std::max(defects.switch_source_sign ? ddivv : -ddivv, 0.0);
     const double alpha_loc = c > 0.0 ? cfg.alpha_max * h * h * A / (h * h * A + c * c) : cfg.alpha_max;

@@ -196,7 +196,7 @@ TEST(ShearWaveViscosity, DiscArtificialViscosityGateCatchesHalfViscosity) {
 
 // The switch's source over a sliver of a step: div v changes by noise (1e-7) over 1e-12 of time.
 // Over the step alone that is A = 1e5, h^2 A = 1e3 c^2, and alpha jumps to alpha_max; with the
-// interval floored at dt_wanted / 16 the source is 1.6e-4 and alpha stays near its start.
+// interval floored at dt_wanted / 1024 (dt_wanted = 1) the source is 1e-4 and alpha stays near 0.
 TEST(ViscositySwitch, ASliverOfAStepDoesNotFireIt) {
   ParticleSet<1> p;
   p.append(Vec<1>(0.0), Vec<1>(0.0), 1.0, 0.1, 1.0);
@@ -210,7 +210,7 @@ TEST(ViscositySwitch, ASliverOfAStepDoesNotFireIt) {
   ParticleSet<1> q = p;
   update_viscosity_switch(q, cfg, u, divv_old, 1e-12, active);
   EXPECT_GT(q.alpha[0], 0.99 * cfg.alpha_max);
-  const std::vector<double> dt_wanted{1e-2};
+  const std::vector<double> dt_wanted{1.0};
   update_viscosity_switch(p, cfg, u, divv_old, 1e-12, active, {}, &dt_wanted);
   EXPECT_LT(p.alpha[0], 1e-5 * cfg.alpha_max);
 }
