@@ -302,10 +302,11 @@ APRSPH_PROBLEM(planet_disc) {
        "the same for the angular momentum (orbits plus the sinks' spins) over the gas's |L_z|: round-off "
        "(measured 1.30e-14), bound 15x; a sink dropping what its orbit does not carry gives 1.1e-2, one keeping "
        "0.999 of the mass 5.0e-5", {"accretion_no_spin", "accretion_mass_leak"}},
-      {"lz_total_drift_" + r, "lz_total_drift_max", r, CheckKind::below, 1.2e-5, 0.0, smoke,
+      {"lz_total_drift_" + r, "lz_total_drift_max", r, CheckKind::below, 2e-5, 0.0, smoke,
        "largest |L_z(t) - L_z(0)| of gas, star and planet (spins in) over the gas's |L_z| at any full step: the "
-       "leapfrog's error with the planet's close encounters, not round-off; measured 5.8e-6, bound 2.1x; an "
-       "asymmetric pressure force gives 8.7e-4, a sink dropping its spin 1.1e-2",
+       "leapfrog's error with the planet's close encounters, not round-off; measured 1.15e-5, over disc.seed "
+       "0-3 7.6e-6 to 1.42e-5 (6.2e-6 to 1.06e-5 without the children's curvature shift), bound 1.4x the "
+       "largest; an asymmetric pressure force gives 8.7e-4, a sink dropping its spin 1.1e-2",
        {"break_symmetry", "accretion_no_spin"}},
       {"zone_offset_" + r, "zone_offset_max", r, CheckKind::below, 1e-12, 0.0, smoke,
        "the APR zone's centre against the planet before each step's accretion, largest over the run: the same "
