@@ -230,7 +230,9 @@ void Simulation<D>::derivatives(double dt_switch) {
   timers.counts["density_searches"] += ds.re_searches;
   // The tree's h must follow the new smoothing lengths for the symmetric force query.
   timed("tree", [&] { tree_.refit(particles.pos, particles.h); });
-  timed("switch", [&] { update_viscosity_switch(particles, hydro, u_pred_, divv_old_, dt_switch, active, defects, &ts_.dt_wanted); });
+  timed("switch", [&] {
+    update_viscosity_switch(particles, hydro, u_pred_, divv_old_, dt_switch, active, defects, &ts_.dt_wanted);
+  });
   viscosity_stage(active);
   ForceResult fr;
   resize_timestep_state();

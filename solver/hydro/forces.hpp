@@ -245,7 +245,8 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
 // divides div v's noise (the h-rho tolerance's) by almost nothing, and alpha jumped to alpha_max
 // (galilean_invariance aprbox_d3_m1: 1.0 after a twin's extra step). The limiter does shorten
 // physical steps 16x and more below dt_wanted (a floor at dt_wanted / 16 moved the 2D Toro-3
-// shock from 2.9e-3 to 2.1e-3 of its travel); at 1024x no smoke run changed.
+// shock from 2.9e-3 to 2.1e-3 of its travel); at 1024x every smoke check outside the APR
+// problems reads as without the floor.
 template <int D>
 void update_viscosity_switch(ParticleSet<D>& p, const HydroConfig& cfg, const std::vector<double>& u,
                              const std::vector<double>& divv_old, double dt, const std::vector<int>& active,

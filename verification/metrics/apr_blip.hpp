@@ -118,7 +118,11 @@ ShellMean shell_mean_peak(const ParticleSet<D>& p, const Box<D>& box, const Vec<
   if (top <= 4.0 * static_cast<double>(index.size()) + 64.0) {  // dense shells: an array
     std::vector<double> sum(static_cast<std::size_t>(top) + 1, 0.0);
     std::vector<long> count(sum.size(), 0);
-    for (std::size_t a = 0; a < index.size(); ++a) sum[static_cast<std::size_t>(index[a])] += delta[a], ++count[static_cast<std::size_t>(index[a])];
+    for (std::size_t a = 0; a < index.size(); ++a) {
+      const auto k = static_cast<std::size_t>(index[a]);
+      sum[k] += delta[a];
+      ++count[k];
+    }
     for (std::size_t k = 0; k < sum.size(); ++k)
       if (count[k] > 0) consider(static_cast<double>(k), sum[k], count[k]);
   } else {  // a width far below the distances (a scene put into other units): sparse, a map
