@@ -190,7 +190,9 @@ void expect_curvature_keeps_radii(unsigned seed) {
   const Vec<D> n = Vec<D>::Unit(0);
   EXPECT_NEAR(split_curvature_shift<D>(n, 0.2, 0.01, 0).dot(n), -0.5 * 1e-4 / 0.2, 1e-15);
   EXPECT_NEAR(split_curvature_shift<D>(n, 0.2, 0.01, D - 1).dot(n), 0.5 * (D - 1) * 1e-4 / 0.2, 1e-15);
-  if constexpr (D == 3) EXPECT_NEAR(split_curvature_shift<D>(n, 0.2, 0.01, 1).dot(n), -0.5 * 1e-4 / 0.2, 1e-15);
+  if constexpr (D == 3) {
+    EXPECT_NEAR(split_curvature_shift<D>(n, 0.2, 0.01, 1).dot(n), -0.5 * 1e-4 / 0.2, 1e-15);
+  }
   EXPECT_EQ(split_curvature_shift<D>(n, 0.0, 0.01, 0).norm(), 0.0);
   EXPECT_NEAR(split_curvature_shift<D>(n, 0.01, 0.05, 0).dot(n), -0.25 * 0.01, 1e-15);  // the cap
   for (const bool on : {false, true}) {
