@@ -154,7 +154,8 @@ APRSPH_PROBLEM(apr_deep) {
                           "measured 0.0961 (at t_end per boundary 0.048 to 0.089, the worst at boundary 2), bound 1.3x; an "
                           "asymmetric split gives 0.241";
   const char* blip_mach2 = "the zone at Mach 2, every particle in its path split and merged ten times: measured "
-                           "0.1047, bound 1.3x; an asymmetric split gives 0.319";
+                           "0.1113 (0.1047 before splits and merges waited for their neighbours), bound 1.22x; an "
+                           "asymmetric split gives 0.302";
   p.checks = {
       {"blip_max_d1_rest", "blip_max", "d1_rest", CheckKind::below, 0.125, 0.0, all, blip_rest, {asym}},
       {"blip_max_d2_rest", "blip_max", "d2_rest", CheckKind::below, 0.125, 0.0, all,
@@ -175,15 +176,16 @@ APRSPH_PROBLEM(apr_deep) {
        "steps: measured 0.56 (at rest 0.95; the splits' velocity noise raises the signal speed); a collapse at the "
        "finest level falls below the bound, 0.71x the measured; an asymmetric split gives 0.30",
        {asym}},
-      {"energy_d1_mach2", "energy_drift_max", "d1_mach2", CheckKind::below, 2.9e-4, 0.0, all,
-       "total energy with individual steps, largest over the run: measured 2.22e-4 (global steps 5.2e-5), bound 1.3x; "
-       "an asymmetric split gives 3.39e-4, a limiter allowing one bin more 3.43e-4",
-       {asym, "limiter_slack"}},
-      {"momentum_d1_mach2", "momentum_drift_max", "d1_mach2", CheckKind::below, 6.5e-4, 0.0, all,
-       "momentum with individual steps: measured 4.98e-4 of sum m (|v| + c_s), where global steps keep round-off: "
-       "the splits and merges in mid-block (see the quiet-refinement issue); bound 1.3x; a limiter allowing one "
-       "bin more gives 9.1e-4",
-       {"limiter_slack"}},
+      {"energy_d1_mach2", "energy_drift_max", "d1_mach2", CheckKind::below, 8.6e-6, 0.0, all,
+       "total energy with individual steps, largest over the run: measured 6.63e-6 (global steps 5.2e-5; 2.22e-4 "
+       "while splits and merges did not wait for their neighbours nor refresh the forces about new particles), "
+       "bound 1.3x; unsynchronised events give 2.22e-4, an asymmetric split 9.5e-6",
+       {"apr_unsynchronised", asym}},
+      {"momentum_d1_mach2", "momentum_drift_max", "d1_mach2", CheckKind::below, 1.8e-4, 0.0, all,
+       "momentum with individual steps: measured 1.39e-4 of sum m (|v| + c_s), where global steps keep round-off: "
+       "the multi-rate kicks of children relaxing on shorter steps than their neighbours (README, Conservation "
+       "with individual timesteps); bound 1.3x; unsynchronised events give 4.98e-4",
+       {"apr_unsynchronised"}},
       {"momentum_d1_mach2_global", "momentum_drift_max", "d1_mach2_global", CheckKind::conservation_bound, 1e-12, 0.0,
        all, "momentum with global steps through 10 levels of splits and merges: measured 2.2e-16", {sym}},
       {"com_d1_mach2_global", "com_drift", "d1_mach2_global", CheckKind::conservation_bound, 1e-10, 0.0, all,

@@ -34,9 +34,9 @@ RunSpec run(const std::string& label, long dim, long nx, long levels, double mac
 std::vector<RunSpec> runs(Tier t) {
   // Runs with round-off conservation checks, and the three-level run whose energy bound was set with
   // global steps, take global steps; d1_l1_m01_its repeats d1_l1_m01 with the default individual ones
-  // (reported, not gated: its momentum drift, 1.5e-3 relative, is a first-order error of individual
-  // steps at split and merge events, since a split changes the pair forces discontinuously and
-  // neighbours on unequal steps are kicked by old and new forces over unequal times).
+  // (reported, not gated: its momentum drift, 1.6e-5 of sum m (|v| + c_s), is the multi-rate
+  // kick's error where children relax on shorter steps than their neighbours; the 2D and 3D
+  // individual-step runs gate theirs).
   const std::vector<std::string> global{"individual_timesteps=false"};
   std::vector<RunSpec> v{run("d1_l1_m2", 1, 128, 1, 2.0, "apr", global), run("d1_l1_m01", 1, 128, 1, 0.1, "apr", global),
                          run("d1_l1_m01_its", 1, 128, 1, 0.1, "apr_individual"), run("d1_l3_m2", 1, 64, 3, 2.0, "apr", global),
@@ -98,6 +98,16 @@ APRSPH_PROBLEM(apr_sweep) {
        "issue target 1e-12 relative: measured 9.9e-17; an asymmetric pair force gives 1.4e-2", {sym}},
       {"momentum_d2_m2", "momentum_drift_max", "d2_l1_m2", CheckKind::conservation_bound, 1e-12, 0.0, st,
        "2D Mach 2: measured 1.1e-18; an asymmetric pair force gives 4.9e-4", {sym}},
+      {"momentum_d2_m01_its", "momentum_drift_max", "d2_l1_m01", CheckKind::below, 2.5e-6, 0.0, st,
+       "individual steps to t = 3: splits wait until the particles they interact with start a step, and the "
+       "forces about the new particles are evaluated again (measured 8.2e-7; unsynchronised events 5.7e-6, "
+       "the first-order loss of kicking a pair with old and new forces over unequal steps); what is left is the "
+       "multi-rate kick's third-order error, which moved 3x across variants of the refresh, so the bound is 3x",
+       {"apr_unsynchronised"}},
+      {"momentum_d3_m2_its", "momentum_drift_max", "d3_l1_m2", CheckKind::below, 2.4e-7, 0.0, st,
+       "3D Mach 2, individual steps: measured 7.8e-8 (7.7e-8 to 8.0e-8 across the refresh's variants), bound 3x; "
+       "unsynchronised events 2.45e-6",
+       {"apr_unsynchronised"}},
       {"com_d1_m2", "com_drift", "d1_l1_m2", CheckKind::conservation_bound, 1e-10, 0.0, st,
        "zero momentum and symmetric children keep the centre of mass: measured 7e-15 spacings; asymmetric "
        "split 0.14, asymmetric force 0.22",

@@ -272,9 +272,10 @@ APRSPH_PROBLEM(blast_through_zone) {
        "the shock entering the zone: measured 0.0985 (uniform 0.073), bound 1.3x; without the conductivity 0.204",
        {nocond}},
       {"blip_max_d3_out", "blip_max", "d3_out_apr", CheckKind::below, 0.066, 0.0, all,
-       "3D (40^3), the shock leaving the zone: measured 0.0509 (uniform 0.038), bound 1.3x; without the "
-       "conductivity 0.104, no wake-up 0.201",
-       {nocond, nowake}},
+       "3D (40^3), the shock leaving the zone: measured 0.0543 (uniform 0.038), bound 1.22x; without the "
+       "conductivity 0.102 (no wake-up gave 0.201 while merges did not wait for their neighbours; 0.054 now, "
+       "which energy_d3_out sees instead)",
+       {nocond}},
       {"blip_max_d3_in", "blip_max", "d3_in_apr", CheckKind::below, 0.065, 0.0, all,
        "3D, the shock entering: measured 0.0498 (uniform 0.036), bound 1.3x; without the conductivity 0.176",
        {nocond}},
@@ -285,34 +286,37 @@ APRSPH_PROBLEM(blast_through_zone) {
        {nocond}},
       {"shock_out_d3_out", "shock_error_out", "d3_out_apr", CheckKind::below, 0.045, 0.0, all,
        "3D, outside the zone once the shock has left it: measured 0.0338, bound half a shell more; without the "
-       "conductivity 0.0505, no wake-up 0.078",
-       {nocond, nowake}},
-      {"rho_l1_d2_out", "rho_l1", "d2_out_apr", CheckKind::near_baseline, 0.02, 0.35593, all,
-       "L1 density error within 1.25 r_s at t_end against the similarity profile: measured 0.35593 (uniform "
-       "0.3741, global steps 0.3444); a regression gate within 2%, both ways; a 5% kernel-gradient error gives "
+       "conductivity 0.0537",
+       {nocond}},
+      {"rho_l1_d2_out", "rho_l1", "d2_out_apr", CheckKind::near_baseline, 0.02, 0.3476, all,
+       "L1 density error within 1.25 r_s at t_end against the similarity profile: measured 0.3476 (uniform "
+       "0.3741, global steps 0.3444; 0.3559 before the forces about new particles were refreshed); a regression "
+       "gate within 2%, both ways; a 5% kernel-gradient error gives "
        "+27%, a dropped grad-h term +16%, no conductivity -10%",
        {"kernel_norm", "drop_grad_h", nocond}},
       {"rho_l1_d3_out", "rho_l1", "d3_out_apr", CheckKind::near_baseline, 0.03, 0.44214, all,
        "3D: measured 0.44214; within 3%, both ways; a 5% kernel-gradient error gives +8.0%, a dropped grad-h term "
        "+4.7%, no conductivity -18%",
        {"kernel_norm", "drop_grad_h", nocond}},
-      {"energy_d2_out", "energy_drift_max", "d2_out_apr", CheckKind::below, 7.5e-3, 0.0, all,
-       "total energy with individual steps as the outflow merges: measured 5.83e-3, 21x the uniform run's 2.78e-4 "
-       "and 18x the same run's with global steps (3.15e-4); the merges themselves conserve it to 1e-15 (ledger), so "
-       "this is the mid-block removal of particles their sleeping neighbours still feel; bound 1.3x; a limiter "
-       "allowing one bin more gives 8.87e-3",
-       {"limiter_slack", nowake}},
+      {"energy_d2_out", "energy_drift_max", "d2_out_apr", CheckKind::below, 7.8e-4, 0.0, all,
+       "total energy with individual steps as the outflow merges: measured 5.98e-4 (uniform 2.78e-4, global "
+       "steps 3.15e-4); merges wait for the particles they interact with and the forces about the merged ones are "
+       "evaluated again: without it 5.50e-3, the first-order loss of sleeping neighbours kicked by forces from "
+       "particles that no longer exist; bound 1.3x; without the wake-up 0.44",
+       {"apr_unsynchronised", nowake}},
       {"energy_d2_out_global", "energy_drift_max", "d2_out_apr_global", CheckKind::below, 4.1e-4, 0.0, all,
        "the same with global steps: measured 3.15e-4 (uniform 2.78e-4 with individual steps), bound 1.3x; the "
        "merge without its heat gives 4.66e-4, no conductivity 4.76e-4",
        {noheat, nocond}},
-      {"energy_d3_out", "energy_drift_max", "d3_out_apr", CheckKind::below, 9.8e-3, 0.0, all,
-       "3D with individual steps: measured 7.53e-3, bound 1.3x; a limiter allowing one bin more gives 1.17e-2",
-       {"limiter_slack", nowake}},
+      {"energy_d3_out", "energy_drift_max", "d3_out_apr", CheckKind::below, 6.2e-4, 0.0, all,
+       "3D with individual steps: measured 4.74e-4 (7.20e-3 with unsynchronised events), bound 1.3x; without the "
+       "wake-up 0.14",
+       {"apr_unsynchronised", nowake}},
       {"momentum_d3_out", "momentum_drift_max", "d3_out_apr", CheckKind::below, 3e-5, 0.0, all,
-       "momentum with individual steps as the outflow merges, largest over the run: measured 2.19e-5 of sum m "
-       "(|v| + c_s) (global steps: round-off), bound 1.37x; a limiter allowing one bin more gives 1.55e-4",
-       {"limiter_slack", nowake}},
+       "momentum with individual steps as the outflow merges, largest over the run: measured 2.47e-5 of sum m "
+       "(|v| + c_s) (global steps: round-off; 1.96e-5 with unsynchronised events, 4.1e-6 when merges also wait "
+       "for the second ring), bound 1.21x; without the wake-up 1.2e-2",
+       {nowake}},
       {"ledger_energy_d2_out", "ledger_energy", "d2_out_apr", CheckKind::conservation_bound, 1e-13, 0.0, all,
        "the merges change kinetic + thermal only by round-off (the merge heats by mu/2 |dv|^2): measured 8.6e-16",
        {noheat}},

@@ -21,8 +21,10 @@ class Apr : public StepModule<D> {
 
   // The tree is valid at this point (built at these positions, indices = particle indices) and
   // is read before any particle changes; the step rebuilds it after the drift. Children inherit
-  // acc, dudt and alpha, so no extra derivative evaluation is needed.
-  // With individual timesteps only the particles starting a step now are split or merged.
+  // acc, dudt and alpha, so global steps need no extra derivative evaluation (individual ones
+  // evaluate them again around the new particles: Simulation::refresh_around).
+  // With individual timesteps only the particles starting a step now are split or merged, and
+  // only where their neighbours start one too (counted in timers.counts["apr_waits"] otherwise).
   void before_step(Simulation<D>& sim) override {
     cfg_.kernel = sim.hydro.kernel;
     cfg_.defects = sim.defects;
@@ -32,7 +34,11 @@ class Apr : public StepModule<D> {
       return;
     }
     const std::vector<int> active = sim.synchronised_particles();
-    update(sim.particles, sim.box, sim.time, &sim.tree(), &active, pm);
+    std::vector<char> asleep(sim.particles.size(), 1);
+    for (const int i : active) asleep[i] = 0;
+    const AprLedger l = apr_update(sim.particles, sim.box, cfg_, sim.time, &sim.tree(), &active, pm, &asleep,
+                                   &sim.timers.counts["apr_waits"]);
+    series_.add(l);
   }
 
   // apr_ledger.csv: one row per update, with a column per level the configuration can reach.

@@ -96,9 +96,46 @@ void set_h_scale(ParticleSet<D>& p, const AprZones<D>& zones, const AprConfig<D>
   for (std::size_t i = 0; i < p.size(); ++i) one(i);
 }
 
+// With individual timesteps a split or merge replaces particles that sleeping neighbours took
+// their opening kick from: such a neighbour closes its step on forces from the children, while
+// the parent's side of the pair saw it before and the children after, so the pair's impulses
+// differ at first order in dt. A particle that would split or merge therefore waits, left out of
+// `active`, until every particle it interacts with is starting a step as well; then
+// Simulation::refresh_around evaluates the forces around the new particles again and both sides of
+// every pair the event touched open their steps on them. Waiting for the second ring too (the
+// pairs of the densities the event changes) kept 3D momentum 6x better in blast_through_zone but
+// delayed splits enough to raise the blips (entering shock 9.8 -> 11.1% of rho0, rms in the
+// Keplerian disc zone 4.3 -> 5.9%; with the first ring only 10.4% and 4.6%). The limiter keeps
+// neighbouring steps within its factor, so a wait lasts at most the longest neighbouring step.
+// Returns the number held back.
+template <int D>
+long hold_back_unsynchronised(const ParticleSet<D>& p, const AprZones<D>& zones, const AprConfig<D>& cfg,
+                              const NeighbourTree<D>& tree, const std::vector<char>& asleep,
+                              std::vector<int>& active) {
+  const double support = kernels::support_radius(cfg.kernel);
+  std::vector<Neighbour<D>> nb;
+  long held = 0;
+  std::vector<int> kept;
+  kept.reserve(active.size());
+  for (const int i : active) {
+    const int target = zones.target(p.pos[i]);
+    const bool changes = !p.fixed[i] && (p.level[i] < std::min(target, cfg.max_level) || p.level[i] > target);
+    bool wait = false;
+    if (changes) {
+      tree.symmetric(p.pos[i], p.h[i], support, nb);
+      for (const auto& n : nb) wait = wait || asleep[n.j] != 0;
+    }
+    if (wait) ++held;
+    else kept.push_back(i);
+  }
+  active.swap(kept);
+  return held;
+}
+
 template <int D>
 AprLedger apr_update(ParticleSet<D>& p, const Box<D>& box, AprConfig<D>& cfg, double time,
-                     const NeighbourTree<D>* tree, const std::vector<int>* active, const PointMassSet<D>* pm) {
+                     const NeighbourTree<D>* tree, const std::vector<int>* active_in, const PointMassSet<D>* pm,
+                     const std::vector<char>* asleep, long* waiting) {
   cfg.validate();
   if (!p.apr_enabled()) {
     p.enable_apr();
@@ -111,6 +148,14 @@ AprLedger apr_update(ParticleSet<D>& p, const Box<D>& box, AprConfig<D>& cfg, do
     centres.push_back(frozen ? r.centre : r.update_centre(p, box, time, pm));
   }
   const AprZones<D> zones(cfg, box, std::move(centres));
+  std::vector<int> synchronised;
+  const std::vector<int>* active = active_in;
+  if (active_in && asleep && tree && !cfg.defects.apr_unsynchronised) {
+    synchronised = *active_in;
+    const long held = hold_back_unsynchronised(p, zones, cfg, *tree, *asleep, synchronised);
+    if (waiting) *waiting += held;
+    active = &synchronised;
+  }
 
   AprLedger ledger;
   ledger.time = time;
@@ -162,7 +207,7 @@ AprLedger apr_update(ParticleSet<D>& p, const Box<D>& box, AprConfig<D>& cfg, do
 #define APRSPH_INSTANTIATE_APR(D)                                                                   \
   template AprLedger apr_update<D>(ParticleSet<D>&, const Box<D>&, AprConfig<D>&, double,          \
                                    const NeighbourTree<D>*, const std::vector<int>*,               \
-                                   const PointMassSet<D>*);                                        \
+                                   const PointMassSet<D>*, const std::vector<char>*, long*);      \
   template std::vector<long> count_levels<D>(const ParticleSet<D>&, int);
 APRSPH_INSTANTIATE_APR(1)
 APRSPH_INSTANTIATE_APR(2)

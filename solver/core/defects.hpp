@@ -37,6 +37,7 @@ struct InjectedDefects {
   double accretion_mass_factor = 1.0;  // accretion_mass_leak: the sink gains 0.999 of the accreted mass and momentum
   bool apr_zone_frozen = false;    // a zone following the point masses (their centre of mass, or one of them) stays where it started
   bool apr_merge_own_pull = false; // a merged particle keeps one sibling's point-mass pull (acc_ext), not the pair's mean
+  bool apr_unsynchronised = false; // individual timesteps: splits and merges do not wait for their sleeping neighbours
 
   // Parses a defect name; returns false for an unknown one.
   bool set(const std::string& name) {
@@ -70,6 +71,7 @@ struct InjectedDefects {
     else if (name == "accretion_mass_leak") accretion_mass_factor = 0.999;
     else if (name == "apr_zone_frozen") apr_zone_frozen = true;
     else if (name == "apr_merge_own_pull") apr_merge_own_pull = true;
+    else if (name == "apr_unsynchronised") apr_unsynchronised = true;
     else return false;
     return true;
   }
@@ -82,7 +84,7 @@ struct InjectedDefects {
             "apr_child_mass",       "apr_duplicate_id",  "apr_zone_raw_distance", "point_mass_pull",
             "point_mass_mutual",    "accretion_no_spin", "accretion_mass_leak", "apr_zone_frozen",
             "apr_merge_own_pull",   "limiter_no_wake",   "conductivity_off",    "time_snap_absolute",
-            "ramp_depth_coarse",    "h_tolerance_absolute"};
+            "ramp_depth_coarse",    "h_tolerance_absolute", "apr_unsynchronised"};
   }
 
   // Factor on alpha c_s in the viscosity's signal speed (viscosity_half, signal_speed_gamma).

@@ -410,9 +410,13 @@ void Simulation<D>::substep(double block) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::map<std::string, double> stages0 = record_substeps ? timers.seconds : std::map<std::string, double>{};
   const bool changed = apply_modules();
+  std::vector<ParticleId> fresh_ids;
+  for (int i : fresh_) fresh_ids.push_back(particles.id[i]);
   // The last substep of a block rebuilt the tree at these positions (as did initialise and a
   // restart), so a block starts without a build unless particles changed or moved since.
   if (changed || (tick_now_ == 0 && moved_since_build_ > 0.0)) rebuild_tree();
+  if (changed && !fresh_ids.empty() && !defects.apr_unsynchronised)
+    refresh_around(indices_of(fresh_ids));  // (the build reordered the particles)
   const std::vector<int> starting = synchronised_particles();
   choose_bins(block, changed);
   if (has_mobile_point_masses()) pm_history_[tick_now_] = point_masses.pos;  // for mirror_wake
@@ -440,6 +444,7 @@ void Simulation<D>::substep(double block) {
 // marked bin -1, with their own first timestep estimate.
 template <int D>
 bool Simulation<D>::apply_modules() {
+  fresh_.clear();
   if (modules_.empty()) return false;
   const std::vector<ParticleId> ids_before = particles.id;
   const std::vector<double> pm_mass_before = point_masses.mass;
@@ -453,7 +458,7 @@ bool Simulation<D>::apply_modules() {
     if (pm_changed) refresh_point_mass_gravity(particles, point_masses, gravity, synchronised_particles());
     return false;
   }
-  std::vector<int> fresh;
+  std::vector<int>& fresh = fresh_;
   timed("remap", [&] { fresh = ts_.remap(ids_before, particles.id); });
   for (int i : fresh) {
     ts_.bin[i] = -1;  // marks "new": choose_bins puts it on the shortest bin in use
@@ -468,6 +473,96 @@ bool Simulation<D>::apply_modules() {
     refresh_point_mass_gravity(particles, point_masses, gravity, pm_changed ? synchronised_particles() : fresh);
   for (int i : fresh) ts_.dt_wanted[i] = fresh_timestep(i);
   return true;
+}
+
+// After a split or merge (individual timesteps): density again for the new particles and all they
+// enter, forces for those and their own neighbours, at this sync point. With inherited forces, a
+// child's shorter steps and a neighbour's longer one integrate the jump from the parent's force to
+// the children's with different weights: a first-order loss of momentum and energy (1.1e-6 of
+// sum m (|v| + c_s) in the first block of the 2D Mach-0.1 sweep, where every particle was
+// synchronised). Refreshed, both sides of every changed pair open their steps on the same forces,
+// and multi-rate steps differ again at third order. The APR module holds an event back until its
+// own interaction partners start a step (apr_update.cpp); a sleeper farther out keeps its forces
+// and is counted (timers.counts["apr_refresh_asleep"]).
+template <int D>
+std::vector<int> Simulation<D>::indices_of(std::vector<ParticleId> ids) const {
+  std::sort(ids.begin(), ids.end());
+  std::vector<int> idx;
+  for (std::size_t i = 0; i < particles.size(); ++i)
+    if (std::binary_search(ids.begin(), ids.end(), particles.id[i])) idx.push_back(static_cast<int>(i));
+  return idx;
+}
+
+template <int D>
+void Simulation<D>::refresh_around(const std::vector<int>& fresh) {
+  auto& p = particles;
+  const std::size_t n = p.size();
+  const double support = kernels::support_radius(hydro.kernel);
+  std::vector<Neighbour<D>> nb;
+  std::vector<char> mark(n, 0);
+  // Everything within a kernel of `from` (each query's h times `reach`), sleepers left out and
+  // counted; `mark` keeps what earlier calls took.
+  auto grow = [&](const std::vector<int>& from, double reach) {
+    std::vector<int> out;
+    for (int i : from) {
+      if (!mark[i]) mark[i] = 1, out.push_back(i);
+      tree_.symmetric(p.pos[i], reach * p.h[i], support, nb);
+      for (const auto& q : nb)
+        if (!mark[q.j]) mark[q.j] = 1, out.push_back(q.j);
+    }
+    std::vector<int> awake;
+    for (int i : out) {
+      if (ts_.t_end(i) == tick_now_) awake.push_back(i);
+      else ++timers.counts["apr_refresh_asleep"];
+    }
+    std::sort(awake.begin(), awake.end());
+    return awake;
+  };
+  // Velocities and energies now: a sleeper's prediction, a starting particle's own full-step value.
+  predict();
+  for (std::size_t i = 0; i < n; ++i)
+    if (ts_.t_end(i) == tick_now_) vel_pred_[i] = p.vel[i], u_pred_[i] = p.u[i];
+  local_sound_speeds();
+  std::vector<int> ring1;
+  std::vector<double> h_before;
+  timed("apr_refresh", [&] {
+    // Ring 1: every particle whose density sum a new particle enters (its kernel reaches it).
+    ring1 = grow(fresh, 1.0);
+    for (int i : ring1) h_before.push_back(p.h[i]);
+    const DensityStats ds = compute_density(p, tree_, box, hydro, vel_pred_, ring1, defects);
+    timers.counts["density_iterations"] += ds.iterations;
+    for (int i : ring1) ts_.rho_last[i] = p.rho[i], ts_.h_last[i] = p.h[i];
+    tree_.refit(p.pos, p.h);
+  });
+  viscosity_stage(ring1);
+  std::vector<int> ring2;
+  ForceResult fr;
+  timed("apr_refresh", [&] {
+    // Ring 2: the pairs of ring 1 at its new h or its old, whichever reaches farther. It holds the
+    // pairs the removed particles had too (a parent's kernel, 2^(1/D) the children's, reached
+    // about two of theirs; a merged pair lay inside the merged kernel).
+    ring2 = ring1;
+    for (std::size_t k = 0; k < ring1.size(); ++k) {
+      const int i = ring1[k];
+      const std::vector<int> outer = grow({i}, std::max(1.0, h_before[k] / p.h[i]));
+      ring2.insert(ring2.end(), outer.begin(), outer.end());
+    }
+    std::sort(ring2.begin(), ring2.end());
+    // Only the new particles take the refreshed timestep: the block's length was set from the
+    // others' (in a lattice many within round-off of it), so their bins stay as the block chose.
+    std::vector<double> dt = ts_.dt_wanted;
+    fr = compute_forces(p, tree_, hydro, vel_pred_, u_pred_, ring2, &dt, defects, &nu_, &force_ws_);
+    for (int i : fresh) ts_.dt_wanted[i] = dt[i];
+  });
+  const std::vector<double> dt_kept = ts_.dt_wanted;
+  gravity_stage(ring2);  // (its timestep criterion too, for the new particles only)
+  std::vector<char> is_fresh(n, 0);
+  for (int i : fresh) is_fresh[i] = 1;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!is_fresh[i]) ts_.dt_wanted[i] = dt_kept[i];
+  if (!(fr.dt_min > 0.0) || std::isnan(fr.dt_min))
+    throw StabilityError("timestep is not positive after refinement at t = " + std::to_string(time));
+  timers.counts["apr_refreshed"] += static_cast<long>(ring2.size());
 }
 
 // A new particle's step before its first force evaluation: the Courant and force criteria (Price et

@@ -92,6 +92,59 @@ TEST(AprUpdate, ActiveListRestrictsSplitting) {
     EXPECT_EQ(p.level[i], (i == 3 || i == 17 || i == 42) ? 1 : 0);
 }
 
+// Individual timesteps: a particle that would split waits while a particle it interacts with is in
+// mid-step (`asleep`), and splits once that neighbour starts a step too; a sleeper beyond its
+// kernel does not hold it back.
+TEST(AprUpdate, SplitWaitsForItsSleepingPartners) {
+  Box<2> box;
+  box.periodic.fill(true);
+  ParticleSet<2> p0;
+  test_util::fill_lattice(p0, box, 10, 1.0, 1.2, 1.0);
+  AprConfig<2> cfg;
+  AprRegion<2> r;
+  r.centre = Vec<2>(0.5, 0.5);
+  r.inner_radius = 5.0;  // every particle is below its target level
+  cfg.regions.push_back(r);
+  const int i = 44;
+  double d_near = INFINITY, d_far = 0.0;
+  int near = -1, far = -1;
+  for (int j = 0; j < static_cast<int>(p0.size()); ++j) {
+    if (j == i) continue;
+    const double d = box.separation(p0.pos[i], p0.pos[j]).norm();
+    if (d < d_near) d_near = d, near = j;
+    if (d > d_far) d_far = d, far = j;
+  }
+  ASSERT_LT(d_near, p0.h[i]);
+  ASSERT_GT(d_far, kernels::support_radius(cfg.kernel) * p0.h[i]);
+  auto splits_of_i = [&](int sleeper, bool unsynchronised = false) {
+    ParticleSet<2> p = p0;
+    NeighbourTree<2> tree;
+    tree.build(p.pos, p.h, box);
+    p.reorder(tree.permutation());  // as Simulation::rebuild_tree: queries return particle indices
+    tree.relabel_identity();
+    AprConfig<2> c = cfg;
+    c.defects.apr_unsynchronised = unsynchronised;
+    std::vector<int> active;
+    std::vector<char> asleep(p.size(), 0);
+    int at = -1, sl = -1;
+    for (int k = 0; k < static_cast<int>(p.size()); ++k) {
+      if (p.id[k] == p0.id[i]) at = k;
+      if (sleeper >= 0 && p.id[k] == p0.id[sleeper]) sl = k;
+    }
+    active.push_back(at);
+    if (sl >= 0) asleep[sl] = 1;
+    long waiting = 0;
+    const AprLedger l =
+        apr_update(p, box, c, 0.0, &tree, &active, static_cast<const PointMassSet<2>*>(nullptr), &asleep, &waiting);
+    EXPECT_EQ(waiting, l.splits == 0 ? 1 : 0);
+    return l.splits;
+  };
+  EXPECT_EQ(splits_of_i(-1), 1);
+  EXPECT_EQ(splits_of_i(near), 0);
+  EXPECT_EQ(splits_of_i(far), 1);
+  EXPECT_EQ(splits_of_i(near, true), 1);  // the test-only defect: no wait
+}
+
 // The h ramp: a fine particle at the zone boundary gets h_scale 2 (the coarse level's h), one deeper
 // than the ramp width gets 1, coarse particles 1; in between it falls monotonically with depth.
 namespace {
