@@ -230,9 +230,9 @@ std::vector<ZoneInfo> zone_info(const ParamSet& ps, const Simulation<D>& sim) {
   return apr_zone_info_at<D>(ps, sim.point_masses.centre_of_mass());
 }
 
-// APR with individual timesteps breaks the limiter's promise beside the binary (a bin difference of
-// 4 where 2 is allowed, in two of three standard seeds): kept to show it, its figures reported beside
-// the others, its invariant failure not failing the tier.
+// APR with individual timesteps breaks the limiter's promise beside the binary (bin differences up
+// to 4 where 2 is allowed, 2 to 11 audited pairs in each standard seed): kept to show it, its
+// figures reported beside the others, its invariant failure not failing the tier.
 std::vector<RunSpec> individual_kept_failing(std::vector<RunSpec> v) {
   for (RunSpec& r : v)
     if (r.variant == "apr_individual") r.expect_failure = true;
