@@ -261,15 +261,16 @@ APRSPH_PROBLEM(blast_through_zone) {
   p.checks = {
       {"blip_max_d2_out", "blip_max", "d2_out_apr", CheckKind::below, 0.22, 0.0, all,
        "largest |rho - shell mean| / rho0 within 2 h of the boundary, away from the front, at 200 times: measured "
-       "0.171 (uniform lattice, the same band: 0.086; elsewhere in the APR run 0.124), bound 1.3x; without the "
-       "conductivity 0.266, the limiter not waking sleepers 1.05",
+       "0.183 (0.171 before splits and merges waited for their neighbours; uniform lattice, the same band: 0.086), "
+       "bound 1.2x; without the conductivity 0.242, the limiter not waking sleepers 1.05",
        {nocond, nowake}},
       {"blip_rms_d2_out", "blip_rms", "d2_out_apr", CheckKind::below, 0.065, 0.0, all,
-       "rms of the same in the band, largest over the run: measured 0.0499 (uniform 0.031), bound 1.3x; without "
-       "the conductivity 0.0749, no wake-up 0.507",
+       "rms of the same in the band, largest over the run: measured 0.0501 (uniform 0.031), bound 1.3x; without "
+       "the conductivity 0.0745, no wake-up 0.546",
        {nocond, nowake}},
       {"blip_max_d2_in", "blip_max", "d2_in_apr", CheckKind::below, 0.128, 0.0, all,
-       "the shock entering the zone: measured 0.0985 (uniform 0.073), bound 1.3x; without the conductivity 0.204",
+       "the shock entering the zone: measured 0.1036 (0.0985 before splits waited for their neighbours; uniform "
+       "0.073), bound 1.24x; without the conductivity 0.204",
        {nocond}},
       {"blip_max_d3_out", "blip_max", "d3_out_apr", CheckKind::below, 0.066, 0.0, all,
        "3D (40^3), the shock leaving the zone: measured 0.0543 (uniform 0.038), bound 1.22x; without the "
@@ -277,7 +278,7 @@ APRSPH_PROBLEM(blast_through_zone) {
        "which energy_d3_out sees instead)",
        {nocond}},
       {"blip_max_d3_in", "blip_max", "d3_in_apr", CheckKind::below, 0.065, 0.0, all,
-       "3D, the shock entering: measured 0.0498 (uniform 0.036), bound 1.3x; without the conductivity 0.176",
+       "3D, the shock entering: measured 0.0494 (uniform 0.036), bound 1.3x; without the conductivity 0.176",
        {nocond}},
       {"shock_in_d2_in", "shock_error_in", "d2_in_apr", CheckKind::below, 0.04, 0.0, all,
        "shock radius from the shell-mean peak of the particles in the zone against r_s, largest from r_s = 0.12 on: "
@@ -292,11 +293,11 @@ APRSPH_PROBLEM(blast_through_zone) {
        "L1 density error within 1.25 r_s at t_end against the similarity profile: measured 0.3476 (uniform "
        "0.3741, global steps 0.3444; 0.3559 before the forces about new particles were refreshed); a regression "
        "gate within 2%, both ways; a 5% kernel-gradient error gives "
-       "+27%, a dropped grad-h term +16%, no conductivity -10%",
+       "+28%, a dropped grad-h term +16%, no conductivity -9%",
        {"kernel_norm", "drop_grad_h", nocond}},
-      {"rho_l1_d3_out", "rho_l1", "d3_out_apr", CheckKind::near_baseline, 0.03, 0.44214, all,
-       "3D: measured 0.44214; within 3%, both ways; a 5% kernel-gradient error gives +8.0%, a dropped grad-h term "
-       "+4.7%, no conductivity -18%",
+      {"rho_l1_d3_out", "rho_l1", "d3_out_apr", CheckKind::near_baseline, 0.03, 0.4370, all,
+       "3D: measured 0.4370 (0.4421 before the forces about new particles were refreshed); within 3%, both ways; "
+       "a 5% kernel-gradient error gives +7.6%, a dropped grad-h term +4.3%, no conductivity -18%",
        {"kernel_norm", "drop_grad_h", nocond}},
       {"energy_d2_out", "energy_drift_max", "d2_out_apr", CheckKind::below, 7.8e-4, 0.0, all,
        "total energy with individual steps as the outflow merges: measured 5.98e-4 (uniform 2.78e-4, global "
