@@ -151,8 +151,8 @@ APRSPH_PROBLEM(apr_deep) {
   // Regression gates at about 1.3x the measured values (deterministic runs: the same bits with any
   // thread count); conservation gates at round-off. The kept 2D runs carry the 1D runs' gates.
   const char* blip_rest = "largest |rho/rho0 - 1| within 2 h of any of the ten boundaries, before every step: "
-                          "measured 0.0961 (at t_end per boundary 0.048 to 0.089, the worst at boundary 2), bound 1.3x; an "
-                          "asymmetric split gives 0.241";
+                          "measured 0.0938 (at t_end per boundary 0.048 to 0.089, the worst at boundary 2), bound 1.33x; an "
+                          "asymmetric split gives 0.222";
   const char* blip_mach2 = "the zone at Mach 2, every particle in its path split and merged ten times: measured "
                            "0.1113 (0.1047 before splits and merges waited for their neighbours), bound 1.22x; an "
                            "asymmetric split gives 0.302";
@@ -170,7 +170,7 @@ APRSPH_PROBLEM(apr_deep) {
        "at boundaries 8 to 10)",
        {}},
       {"v_noise_d1_mach2", "v_noise", "d1_mach2", CheckKind::below, 0.013, 0.0, all,
-       "peak rms speed / c_s: measured 1.00% (at rest 0.15%), bound 1.3x; an asymmetric split gives 1.78%", {asym}},
+       "peak rms speed / c_s: measured 0.90% (at rest 0.15%), bound 1.44x; an asymmetric split gives 1.76%", {asym}},
       {"dt_d1_mach2_global", "dt_min_over_courant", "d1_mach2_global", CheckKind::above, 0.4, 0.0, all,
        "the smallest step any criterion asked for against C h / c_s of the finest lattice, Mach 2 with global "
        "steps: measured 0.56 (at rest 0.95; the splits' velocity noise raises the signal speed); a collapse at the "

@@ -124,20 +124,20 @@ APRSPH_PROBLEM(apr_sweep) {
        "alone); bound 1.35x; an asymmetric split gives 1.61%",
        {tree, asym}},
       {"blip_max_d2_m01", "blip_max", "d2_l1_m01", CheckKind::below, 0.026, 0.0, st,
-       "2D Mach 0.1: measured 2.01% with siblings merged first (8.33% with the kd-tree alone); bound 1.29x; "
-       "an asymmetric split gives 9.0%",
+       "2D Mach 0.1: measured 1.94% with siblings merged first (9.41% with the kd-tree alone); bound 1.34x; "
+       "an asymmetric split gives 8.56%",
        {tree, asym}},
       {"blip_max_d3_m2", "blip_max", "d3_l1_m2", CheckKind::below, 0.020, 0.0, st,
-       "3D Mach 2: measured 1.57% with siblings merged first (14.1% with the kd-tree alone); bound 1.27x; "
-       "an asymmetric split gives 13.2%",
+       "3D Mach 2: measured 1.36% with siblings merged first (10.2% with the kd-tree alone); bound 1.47x; "
+       "an asymmetric split gives 11.3%",
        {tree, asym}},
       {"v_noise_d3_m2", "v_noise", "d3_l1_m2", CheckKind::below, 0.0020, 0.0, st,
-       "3D Mach 2, peak rms speed / c_s: measured 0.154% with siblings merged first (1.12% with the "
-       "kd-tree alone); bound 1.30x; an asymmetric split gives 1.26%",
+       "3D Mach 2, peak rms speed / c_s: measured 0.149% with siblings merged first (1.05% with the "
+       "kd-tree alone); bound 1.34x; an asymmetric split gives 1.30%",
        {tree, asym}},
       {"blip_max_d3_m01", "blip_max", "d3_l1_m01", CheckKind::below, 0.010, 0.0, st,
-       "3D Mach 0.1: the issue's 1%; measured 0.82% with siblings merged first (7.02% with the kd-tree "
-       "alone); an asymmetric split gives 10.1%",
+       "3D Mach 0.1: the issue's 1%; measured 0.71% with siblings merged first (6.54% with the kd-tree "
+       "alone); an asymmetric split gives 9.49%",
        {tree, asym}},
       {"blip_max_d1_m01", "blip_max", "d1_l1_m01", CheckKind::below, 0.042, 0.0, st,
        "peak |drho/rho| within 2h of the moving boundary at Mach 0.1: measured 3.24% (3.10% with "
