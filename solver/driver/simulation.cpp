@@ -494,7 +494,7 @@ std::vector<int> Simulation<D>::indices_of(std::vector<ParticleId> ids) const {
 }
 
 template <int D>
-void Simulation<D>::refresh_around(const std::vector<int>& fresh) {
+void Simulation<D>::refresh_around(const std::vector<int>& fresh) {  // fresh: ascending
   auto& p = particles;
   const std::size_t n = p.size();
   const double support = kernels::support_radius(hydro.kernel);
@@ -536,6 +536,7 @@ void Simulation<D>::refresh_around(const std::vector<int>& fresh) {
   });
   viscosity_stage(ring1);
   std::vector<int> ring2;
+  std::vector<double> dt_kept;  // ring 2's timesteps before the refresh
   ForceResult fr;
   timed("apr_refresh", [&] {
     // Ring 2: the pairs of ring 1 at its new h or its old, whichever reaches farther. It holds the
@@ -548,18 +549,14 @@ void Simulation<D>::refresh_around(const std::vector<int>& fresh) {
       ring2.insert(ring2.end(), outer.begin(), outer.end());
     }
     std::sort(ring2.begin(), ring2.end());
-    // Only the new particles take the refreshed timestep: the block's length was set from the
-    // others' (in a lattice many within round-off of it), so their bins stay as the block chose.
-    std::vector<double> dt = ts_.dt_wanted;
-    fr = compute_forces(p, tree_, hydro, vel_pred_, u_pred_, ring2, &dt, defects, &nu_, &force_ws_);
-    for (int i : fresh) ts_.dt_wanted[i] = dt[i];
+    for (int i : ring2) dt_kept.push_back(ts_.dt_wanted[i]);
+    fr = compute_forces(p, tree_, hydro, vel_pred_, u_pred_, ring2, &ts_.dt_wanted, defects, &nu_, &force_ws_);
   });
-  const std::vector<double> dt_kept = ts_.dt_wanted;
-  gravity_stage(ring2);  // (its timestep criterion too, for the new particles only)
-  std::vector<char> is_fresh(n, 0);
-  for (int i : fresh) is_fresh[i] = 1;
-  for (std::size_t i = 0; i < n; ++i)
-    if (!is_fresh[i]) ts_.dt_wanted[i] = dt_kept[i];
+  gravity_stage(ring2);  // (its timestep criterion too)
+  // Only the new particles take the refreshed timestep: the block's length was set from the
+  // others' (in a lattice many within round-off of it), so their bins stay as the block chose.
+  for (std::size_t k = 0; k < ring2.size(); ++k)
+    if (!std::binary_search(fresh.begin(), fresh.end(), ring2[k])) ts_.dt_wanted[ring2[k]] = dt_kept[k];
   if (!(fr.dt_min > 0.0) || std::isnan(fr.dt_min))
     throw StabilityError("timestep is not positive after refinement at t = " + std::to_string(time));
   timers.counts["apr_refreshed"] += static_cast<long>(ring2.size());

@@ -191,13 +191,13 @@ class Simulation {
   bool has_mobile_point_masses() const { return !point_masses.empty() && point_masses.any_mobile(); }
   void advance_point_masses(double dt);
   void kick_inherited(double half);
-  std::vector<int> fresh_;  // the particles the last apply_modules added (APR children, merged ones)
   void mirror_wake(int j, double dkick, double elapsed, const Vec<D>& x_before);
   double global_step(double dt_limit);
   double block_step(double dt_limit);
   void substep(double block);
   // Substep stages (individual timesteps).
   bool apply_modules();
+  std::vector<int> fresh_;  // the particles the last apply_modules added (APR children, merged ones)
   double fresh_timestep(int i) const;
   void refresh_around(const std::vector<int>& fresh);
   std::vector<int> indices_of(std::vector<ParticleId> ids) const;  // ascending indices of those ids
