@@ -38,11 +38,16 @@ void set_h_scale(ParticleSet<D>& p, const AprZones<D>& zones, const AprConfig<D>
                  const std::vector<std::size_t>* only = nullptr) {
   if (!(cfg.h_ramp > 0.0)) return;
   const double boost = std::pow(cfg.h_boost, D) - 1.0;
-  // One level per zone only: with nested shells (3 levels, Mach-2 sweep in 1D) the ramp was
-  // unstable (energy drift 0.26, with widths capped at half a shell too), so multi-level zones
-  // keep h_scale = 1. Not understood yet; see the issue notes.
-  for (const auto& r : cfg.regions)
-    if (r.levels > 1) return;
+  // Boundary k separates target levels k - 1 and k; only those some region can make are walked.
+  int deepest = 0;
+  double shell = INFINITY;  // the narrowest shell of nested zones
+  for (const auto& r : cfg.regions) {
+    deepest = std::max(deepest, r.levels);
+    if (r.levels > 1) shell = std::min(shell, r.shell_width);
+  }
+  if (deepest > 1 && cfg.defects.apr_nested_ramp_off) return;  // test-only defect
+  const int k_lo = cfg.mode == AprMode::refine ? 1 : std::max(1, cfg.max_level - deepest + 1);
+  const int k_hi = cfg.mode == AprMode::refine ? std::min(cfg.max_level, deepest) : cfg.max_level;
   auto smooth = [](double t) {
     t = std::clamp(t, 0.0, 1.0);
     return 1.0 - t * t * (3.0 - 2.0 * t);
@@ -61,25 +66,30 @@ void set_h_scale(ParticleSet<D>& p, const AprZones<D>& zones, const AprConfig<D>
     }
     return 0.5 * (lo + hi);
   };
+  // Nested shells: the scale is a product over the boundaries, s = prod_k 2 g_k over the
+  // boundaries the particle lies inside and prod_k g_k over the rest, each g_k one boundary's ramp
+  // relative to its coarse side's mass (1/2 deep inside, 1 far outside). So s m, and with it h, is
+  // continuous across every boundary however the ramps overlap; with one boundary it is the
+  // formula above.
   auto one = [&](std::size_t i) {
     const int level = p.level[i];
     const double h_own = unscaled_h(p, static_cast<int>(i));
     double s = 1.0;
-    if (level > 0) {  // level 0 has no coarser level to ramp towards, in either mode
-      const double w = cfg.h_ramp * h_own * std::pow(2.0, 1.0 / D);
-      if (zones.target(p.pos[i], -w) < level) {  // within w inside the boundary to coarser gas
-        const double d = zones.target(p.pos[i]) < level
-                             ? 0.0
-                             : depth(p.pos[i], w, -1.0, [level](int target) { return target >= level; });
-        const double sm = smooth(d / w);
-        s = (1.0 + sm) * (1.0 + boost * sm);
-      }
-    }
-    if (s == 1.0 && boost != 0.0) {
-      const double w = cfg.h_ramp * h_own;
-      if (zones.target(p.pos[i], w) > level && zones.target(p.pos[i]) <= level) {  // within w outside
-        const double d = depth(p.pos[i], w, 1.0, [level](int target) { return target <= level; });
-        s = 1.0 + boost * smooth(d / w);
+    for (int k = k_lo; k <= k_hi; ++k) {
+      // Both sides of boundary k ramp over h_ramp smoothing lengths of level k - 1.
+      double w = cfg.h_ramp * h_own * std::pow(2.0, static_cast<double>(level - k + 1) / D);
+      if (k < k_hi) w = std::min(w, shell);  // the ramp ends where the next finer shell begins
+      if (level >= k) {  // the fine side of boundary k
+        if (zones.target(p.pos[i], -w) < k) {  // within w inside the boundary (or outside it)
+          const double d = zones.target(p.pos[i]) < k
+                               ? 0.0
+                               : depth(p.pos[i], w, -1.0, [k](int target) { return target >= k; });
+          const double sm = smooth(d / w);
+          s *= (1.0 + sm) * (1.0 + boost * sm);
+        }
+      } else if (boost != 0.0 && zones.target(p.pos[i], w) >= k && zones.target(p.pos[i]) < k) {
+        const double d = depth(p.pos[i], w, 1.0, [k](int target) { return target < k; });
+        s *= 1.0 + boost * smooth(d / w);
       }
     }
     // h follows the scale (h = h_fact (s m / rho)^(1/D)), so unscaled_h stays the particle's own
@@ -92,7 +102,12 @@ void set_h_scale(ParticleSet<D>& p, const AprZones<D>& zones, const AprConfig<D>
     return;
   }
   // Every particle (a sleeping one's scale is read at its next density solve): the merge has
-  // renumbered the particles, so the active list no longer applies.
+  // renumbered the particles, so the active list no longer applies. A sleeper's predicted h keeps
+  // the scale of its last solve, so the next update reads its unscaled h against the moved scale
+  // and s flickers: with uncapped ramps through three nested shells (s up to 8) the limiter's bins
+  // broke and the energy grew by 10%; with each ramp ending at the next shell (s <= 2) keeping the
+  // sleepers' scales until they start a step measured the same (1D static box 3.72 against 3.70%,
+  // 2D Mach-2 sweep 45.6 against 44.9%).
   for (std::size_t i = 0; i < p.size(); ++i) one(i);
 }
 

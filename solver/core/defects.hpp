@@ -38,6 +38,7 @@ struct InjectedDefects {
   bool apr_zone_frozen = false;    // a zone following the point masses (their centre of mass, or one of them) stays where it started
   bool apr_merge_own_pull = false; // a merged particle keeps one sibling's point-mass pull (acc_ext), not the pair's mean
   bool apr_unsynchronised = false; // individual timesteps: splits and merges do not wait for their sleeping neighbours
+  bool apr_nested_ramp_off = false;  // zones with nested shells keep h_scale 1 (no h ramp through them)
 
   // Parses a defect name; returns false for an unknown one.
   bool set(const std::string& name) {
@@ -72,6 +73,7 @@ struct InjectedDefects {
     else if (name == "apr_zone_frozen") apr_zone_frozen = true;
     else if (name == "apr_merge_own_pull") apr_merge_own_pull = true;
     else if (name == "apr_unsynchronised") apr_unsynchronised = true;
+    else if (name == "apr_nested_ramp_off") apr_nested_ramp_off = true;
     else return false;
     return true;
   }
@@ -84,7 +86,7 @@ struct InjectedDefects {
             "apr_child_mass",       "apr_duplicate_id",  "apr_zone_raw_distance", "point_mass_pull",
             "point_mass_mutual",    "accretion_no_spin", "accretion_mass_leak", "apr_zone_frozen",
             "apr_merge_own_pull",   "limiter_no_wake",   "conductivity_off",    "time_snap_absolute",
-            "ramp_depth_coarse",    "h_tolerance_absolute", "apr_unsynchronised"};
+            "ramp_depth_coarse",    "h_tolerance_absolute", "apr_unsynchronised", "apr_nested_ramp_off"};
   }
 
   // Factor on alpha c_s in the viscosity's signal speed (viscosity_half, signal_speed_gamma).

@@ -2,6 +2,9 @@
 // and the active-particle hook.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <numeric>
 #include <random>
 
 #include "solver/apr/apr_relax.hpp"
@@ -169,15 +172,25 @@ ParticleSet<1> updated_lattice(int n, double inner, F&& configure) {
 }
 
 // A 1D lattice of 256 with the zone |x - 0.5| < inner (and `levels` - 1 shells of 0.1 beyond)
-// after one update with h_ramp 4 and `boost`.
-ParticleSet<1> ramped_lattice(double boost, int levels = 1, double inner = 0.25) {
+// after one update with h_ramp `ramp` (coarse spacings) and `boost`.
+ParticleSet<1> ramped_lattice(double boost, int levels = 1, double inner = 0.25, double ramp = 4.0) {
   return updated_lattice(256, inner, [&](AprConfig<1>& cfg) {
     cfg.regions[0].shell_width = 0.1;
     cfg.regions[0].levels = levels;
     cfg.max_level = levels;
-    cfg.h_ramp = 4.0;
+    cfg.h_ramp = ramp;
     cfg.h_boost = boost;
   });
+}
+
+// h_scale m (what the h constraint sees, h ~ (s m / rho)^(1/D)) of the particles in x order.
+std::vector<double> scaled_masses_in_order(const ParticleSet<1>& p) {
+  std::vector<std::size_t> order(p.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return p.pos[a][0] < p.pos[b][0]; });
+  std::vector<double> sm;
+  for (const std::size_t i : order) sm.push_back(p.h_scale[i] * p.mass[i]);
+  return sm;
 }
 }  // namespace
 
@@ -229,15 +242,44 @@ TEST(AprUpdate, HBoostRaisesBothSidesOfTheBoundary) {
   EXPECT_LE(coarse_max, 1.2 + 1e-12);
 }
 
-// Zones with nested shells keep h_scale 1 (the ramp was unstable there; see set_h_scale).
-TEST(AprUpdate, HRampIsOffInNestedShells) {
-  const ParticleSet<1> p = ramped_lattice(1.0, 2, 0.1);
-  long fine = 0;
+// Nested shells (three levels, boundaries 0.3, 0.2 and 0.1 from the centre): s m changes
+// smoothly from particle to particle through every boundary, where the level's mass halves (an
+// unramped or per-boundary ramp jumps by 2 where ramps overlap), and particles farther than the
+// ramp from every boundary keep s = 1.
+TEST(AprUpdate, HRampIsContinuousAcrossNestedShells) {
+  const ParticleSet<1> p = ramped_lattice(1.0, 3, 0.1);
+  std::vector<long> per_level(4, 0);
   for (std::size_t i = 0; i < p.size(); ++i) {
-    EXPECT_EQ(p.h_scale[i], 1.0);
-    fine += p.level[i] > 0;
+    per_level[p.level[i]] += 1;
+    const double r = std::abs(p.pos[i][0] - 0.5);
+    double nearest = INFINITY;
+    for (const double b : {0.1, 0.2, 0.3}) nearest = std::min(nearest, std::abs(r - b));
+    if (nearest > 4.0 * 2.0 / 256) {  // beyond the widest ramp, 4 h of level 0
+      EXPECT_EQ(p.h_scale[i], 1.0) << "x " << p.pos[i][0];
+    }
   }
-  EXPECT_GT(fine, 0);
+  for (int l = 0; l <= 3; ++l) EXPECT_GT(per_level[l], 0) << "level " << l;
+  const std::vector<double> sm = scaled_masses_in_order(p);
+  for (std::size_t k = 1; k < sm.size(); ++k) {
+    EXPECT_LT(sm[k] / sm[k - 1], 1.35) << k;
+    EXPECT_GT(sm[k] / sm[k - 1], 1.0 / 1.35) << k;
+  }
+}
+
+// A ramp wider than a shell (40 coarse h against shells of 25.6) ends where the next finer shell
+// begins: no particle sees more than its coarser neighbour's mass (s <= 2), so the finer levels
+// keep their resolution, and s m stays continuous.
+TEST(AprUpdate, HRampEndsAtTheNextShell) {
+  const ParticleSet<1> p = ramped_lattice(1.0, 3, 0.1, 40.0);
+  double s_max = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) s_max = std::max(s_max, p.h_scale[i]);
+  EXPECT_GT(s_max, 1.9);
+  EXPECT_LE(s_max, 2.0 + 1e-12);
+  const std::vector<double> sm = scaled_masses_in_order(p);
+  for (std::size_t k = 1; k < sm.size(); ++k) {
+    EXPECT_LT(sm[k] / sm[k - 1], 1.35) << k;
+    EXPECT_GT(sm[k] / sm[k - 1], 1.0 / 1.35) << k;
+  }
 }
 
 namespace {
