@@ -8,8 +8,9 @@
 // background, conservation of mass, momentum and energy (with the ledger), and the smallest step
 // of the run against the finest level's Courant time, which shows whether the timestep collapses
 // below what the finest particles need. The shells are one width (apr.shell_width) wide, 2.6 level-1
-// spacings in 1D and 0.9 in 2D by default (3 coarse spacings in the standard tier's wide run), so
-// nested shells without the h ramp (as every zone with apr.levels > 1) are what is tested.
+// spacings in 1D and 0.9 in 2D by default (3 coarse spacings in the standard tier's wide run):
+// narrower than the h ramp, so this problem runs its nested shells without it, on number-density
+// h (the ramp ending at each next shell gave the 1D Mach-2 run a blip of 38% against 11%).
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -29,6 +30,8 @@ void declare(ParamSet& p) {
   p.set_default("nx", 64L);
   p.set_default("t_end", 0.05);
   p.set_default("max_particle_growth", 200.0);  // 1D: 64 -> ~4000 particles at ten levels
+  p.set_default("apr.h_ramp", 0.0);
+  p.set_default("number_density_h", true);
 }
 
 // 2D: a 16^2 lattice (finest spacing 1/512) in a zone of radius 0.04 and shells 0.04 wide (outermost

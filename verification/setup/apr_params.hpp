@@ -105,16 +105,12 @@ inline double apr_count_bound(const ParamSet& p, double n, double max_number_den
 
 // Defaults that depend on other parameters, applied before a run (execute_run); a value the user
 // set wins.
-// - A zone with nested shells (apr.levels > 1) takes number-density h, because the h ramp is off
-//   there (set_h_scale) and, without it, number-density h gives the smaller blip (3 levels, 1D:
-//   static box 7.8 against 9.0%, Mach-2 sweep 11.8 against 41%).
 // - 1D takes the peak gradient: the ramp gives a fine particle the coarse h, 2 fine spacings in
 //   1D, where the quintic pairs (two Sod siblings collapsed); in 2D and 3D (1.41 and 1.26
 //   spacings) it only adds noise (2D static box v_noise 0.46 -> 1.6%, blip 0.93 -> 1.25%).
 inline void resolve_apr_defaults(ParamSet& p) {
   if (!p.has("apr.levels")) return;
   auto unset = [&p](const char* name) { return p.has(name) && !p.specs().at(name).set_by_user; };
-  if (p.integer("apr.levels") > 1 && unset("number_density_h")) p.set_default("number_density_h", true);
   if (p.integer("dim") == 1 && unset("peak_gradient")) p.set_default("peak_gradient", true);
 }
 

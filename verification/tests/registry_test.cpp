@@ -88,13 +88,12 @@ bool resolved_flag(const std::string& name, const std::vector<std::string>& over
 }
 }  // namespace
 
-// Nested shells take number-density h unless the user chose (resolve_apr_defaults); one level
-// keeps the mass-based h the h ramp needs.
-TEST(Registry, NestedShellsTakeNumberDensityH) {
+// Nested shells keep the mass-based h the h ramp needs, as one level does; a user's choice wins.
+TEST(Registry, NestedShellsKeepMassBasedH) {
   auto resolved = [](std::vector<std::string> o) { return resolved_flag("number_density_h", o); };
   EXPECT_FALSE(resolved({"apr.levels=1"}));
-  EXPECT_TRUE(resolved({"apr.levels=3"}));
-  EXPECT_FALSE(resolved({"apr.levels=3", "number_density_h=false"}));
+  EXPECT_FALSE(resolved({"apr.levels=3"}));
+  EXPECT_TRUE(resolved({"apr.levels=3", "number_density_h=true"}));
   EXPECT_TRUE(resolved({"apr.levels=1", "number_density_h=true"}));
 }
 
