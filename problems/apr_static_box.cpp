@@ -225,10 +225,11 @@ APRSPH_PROBLEM(apr_static_box) {
        "peak rms speed / c_s over the box, 1D: measured 0.477%; target 0.1% not met; bound 1.3x; an asymmetric "
        "split gives 2.8%",
        {asym}},
-      {"rho_dev_max_d1_l3", "rho_dev_max", "d1_l3_refine", CheckKind::below, 0.093, 0.0, st,
-       "three nested levels, 1D (no h ramp in nested shells): worst particle 7.12% at the boundaries; target 1% "
-       "not met; bound 1.3x; an asymmetric split gives 27.7%",
-       {asym}},
+      {"rho_dev_max_d1_l3", "rho_dev_max", "d1_l3_refine", CheckKind::below, 0.048, 0.0, st,
+       "three nested levels, 1D, with the h ramp through every shell (ending where the next shell begins): "
+       "worst particle 3.70% at the boundaries (7.12% unramped on number-density h); target 1% not met; "
+       "bound 1.29x; the shells unramped give 8.75%, an asymmetric split 15.3%",
+       {asym, "apr_nested_ramp_off"}},
       {"rho_dev_max_d1_derefine", "rho_dev_max", "d1_l1_derefine", CheckKind::below, 0.0215, 0.0, st,
        "derefined zone, 1D: worst particle 1.65% at the boundary; target 1% not met; bound 1.3x; the density "
        "sum without the particle's own W(0) gives 36%",
@@ -255,9 +256,15 @@ APRSPH_PROBLEM(apr_static_box) {
        "focusing (band peak 0.49%); target 1% not met; bound 1.29x; an asymmetric split gives 19.0%",
        {asym}},
       {"rho_dev_max_d2_l3", "rho_dev_max", "d2_l3_refine", CheckKind::below, 0.26, 0.0, {Tier::standard, Tier::full},
-       "three nested levels, 2D: worst particle 20.2% at the centre (shell mean there 11.3%; 18.5% without the "
-       "curvature shift); target 1% not met by a factor 20; bound 1.3x; an asymmetric split gives 42.0%",
-       {asym}},
+       "three nested levels, 2D: worst particle 19.35% at the centre at t = 0.065 (shell mean there 10.8%), the "
+       "split cascade's inward noise focusing, with or without the h ramp through the shells; target 1% not met "
+       "by a factor 20; bound 1.34x; an asymmetric split gives 41.8%, the shells unramped (mass h) 62.1%",
+       {asym, "apr_nested_ramp_off"}},
+      {"blip_max_d2_l3", "blip_max", "d2_l3_refine", CheckKind::below, 0.06, 0.0, {Tier::standard, Tier::full},
+       "three nested levels, 2D, peak |drho/rho| within 2h of any boundary over the run: measured 4.63% with the "
+       "h ramp through every shell (14.4% unramped on number-density h); target 1% not met; bound 1.3x; the "
+       "shells unramped (mass h) give 62.1%, an asymmetric split 20.4%",
+       {"apr_nested_ramp_off", asym}},
       {"rho_dev_max_d2_derefine", "rho_dev_max", "d2_l1_derefine", CheckKind::below, 0.16, 0.0, {Tier::standard, Tier::full},
        "derefined zone, 2D: worst particle 12.3% at the boundary in the first steps (shell mean 3.8%, rms speed "
        "3.2% of c_s); target 1% not met; bound 1.3x; the density sum without its own W(0) gives 26.8%",

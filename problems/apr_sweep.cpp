@@ -71,7 +71,7 @@ APRSPH_PROBLEM(apr_sweep) {
   p.runs = runs;
   const std::vector<Tier> st{Tier::smoke, Tier::standard, Tier::full};
   const std::string asym = "apr_asymmetric_split", noheat = "apr_merge_no_energy_fix", sym = "break_symmetry",
-                    tree = "apr_merge_tree_only";
+                    tree = "apr_merge_tree_only", nested = "apr_nested_ramp_off";
   p.checks = {
       {"ledger_energy_d1_m2", "ledger_energy", "d1_l1_m2", CheckKind::conservation_bound, 1e-13, 0.0, st,
        "the merge heats by mu/2 |dv|^2, so splits and merges change kinetic + thermal only by round-off: "
@@ -84,10 +84,16 @@ APRSPH_PROBLEM(apr_sweep) {
        "with number-density h, 2.05e-3 with mass-based h alone); bound 1.83x; an asymmetric split gives "
        "4.9e-4 (the merge fix is below this drift; the ledger checks catch it)",
        {asym}},
-      {"energy_d1_l3_m2", "energy_drift_max", "d1_l3_m2", CheckKind::conservation_bound, 1.2e-3, 0.0, st,
-       "three levels at Mach 2 (children h/8 in 1D): largest over the run 7.6e-4, bound 1.57x; it was 1.34 (unstable) "
-       "before new particles bounded the step by their own Courant time; an asymmetric split gives 2.2e-3",
-       {asym}},
+      {"energy_d1_l3_m2", "energy_drift_max", "d1_l3_m2", CheckKind::conservation_bound, 3.2e-4, 0.0, st,
+       "three levels at Mach 2 (children h/8 in 1D), the h ramp through every shell: largest over the run "
+       "2.12e-4 (7.6e-4 with the shells unramped on number-density h), bound 1.5x; the shells unramped (mass h) "
+       "give 1.46e-3, an asymmetric split 7.9e-4",
+       {asym, nested}},
+      {"blip_max_d1_l3_m2", "blip_max", "d1_l3_m2", CheckKind::below, 0.071, 0.0, st,
+       "three levels at Mach 2, peak |drho/rho| within 2h of any boundary over the run: measured 5.49% with the "
+       "h ramp through every shell (9.38% unramped on number-density h); bound 1.29x; the shells unramped "
+       "(mass h) give 15.7%, an asymmetric split 20.8%",
+       {asym, nested}},
       {"v_noise_d1_m2", "v_noise", "d1_l1_m2", CheckKind::below, 0.0125, 0.0, st,
        "peak rms speed / c_s left by a Mach-2 sweep: measured 0.95% with the defaults, up from 0.76% with "
        "the previous relaxation limit 0.1, which let the lone pairs at the leading edge relax their "
