@@ -133,8 +133,8 @@ APRSPH_PROBLEM(apr_sweep) {
        "2D Mach 0.1: measured 1.94% with siblings merged first (9.41% with the kd-tree alone); bound 1.34x; "
        "an asymmetric split gives 8.56%",
        {tree, asym}},
-      {"blip_max_d3_m2", "blip_max", "d3_l1_m2", CheckKind::below, 0.020, 0.0, st,
-       "3D Mach 2: measured 1.36% with siblings merged first (10.2% with the kd-tree alone); bound 1.47x; "
+      {"blip_max_d3_m2", "blip_max", "d3_l1_m2", CheckKind::below, 0.018, 0.0, st,
+       "3D Mach 2: measured 1.36% with siblings merged first (10.2% with the kd-tree alone); bound 1.32x; "
        "an asymmetric split gives 11.3%",
        {tree, asym}},
       {"v_noise_d3_m2", "v_noise", "d3_l1_m2", CheckKind::below, 0.0020, 0.0, st,
