@@ -243,9 +243,9 @@ TEST(AprUpdate, HBoostRaisesBothSidesOfTheBoundary) {
 }
 
 // Nested shells (three levels, boundaries 0.3, 0.2 and 0.1 from the centre): s m changes
-// smoothly from particle to particle through every boundary, where the level's mass halves (an
-// unramped or per-boundary ramp jumps by 2 where ramps overlap), and particles farther than the
-// ramp from every boundary keep s = 1.
+// smoothly from particle to particle through every boundary, where the level's mass halves
+// (unramped, it jumps by 2 there), and particles farther than the ramp from every boundary keep
+// s = 1.
 TEST(AprUpdate, HRampIsContinuousAcrossNestedShells) {
   const ParticleSet<1> p = ramped_lattice(1.0, 3, 0.1);
   std::vector<long> per_level(4, 0);
