@@ -89,10 +89,10 @@ APRSPH_PROBLEM(apr_sweep) {
        "2.12e-4 (7.6e-4 with the shells unramped on number-density h), bound 1.5x; the shells unramped (mass h) "
        "give 1.46e-3, an asymmetric split 7.9e-4",
        {asym, nested}},
-      {"blip_max_d1_l3_m2", "blip_max", "d1_l3_m2", CheckKind::below, 0.071, 0.0, st,
-       "three levels at Mach 2, peak |drho/rho| within 2h of any boundary over the run: measured 5.49% with the "
-       "h ramp through every shell (9.38% unramped on number-density h); bound 1.29x; the shells unramped "
-       "(mass h) give 15.7%, an asymmetric split 20.8%",
+      {"rho_dev_max_d1_l3_m2", "rho_dev_max", "d1_l3_m2", CheckKind::below, 0.071, 0.0, st,
+       "three levels at Mach 2, worst particle anywhere at any step: measured 5.49%, at a boundary, with the h "
+       "ramp through every shell (9.38% unramped on number-density h); bound 1.29x; the shells unramped (mass h) "
+       "give 15.7%, an asymmetric split 20.8%",
        {asym, nested}},
       {"v_noise_d1_m2", "v_noise", "d1_l1_m2", CheckKind::below, 0.0125, 0.0, st,
        "peak rms speed / c_s left by a Mach-2 sweep: measured 0.95% with the defaults, up from 0.76% with "
