@@ -157,7 +157,7 @@ APRSPH_PROBLEM(apr_deep) {
                           "measured 0.0938 (at t_end per boundary 0.048 to 0.089, the worst at boundary 2), bound 1.33x; an "
                           "asymmetric split gives 0.222";
   const char* blip_mach2 = "the zone at Mach 2, every particle in its path split and merged ten times: measured "
-                           "0.1113 (0.1047 before splits and merges waited for their neighbours), bound 1.22x; an "
+                           "0.1113, bound 1.22x; an "
                            "asymmetric split gives 0.302";
   p.checks = {
       {"blip_max_d1_rest", "blip_max", "d1_rest", CheckKind::below, 0.125, 0.0, all, blip_rest, {asym}},

@@ -227,7 +227,7 @@ APRSPH_PROBLEM(apr_static_box) {
        {asym}},
       {"rho_dev_max_d1_l3", "rho_dev_max", "d1_l3_refine", CheckKind::below, 0.048, 0.0, st,
        "three nested levels, 1D, with the h ramp through every shell (ending where the next shell begins): "
-       "worst particle 3.70% at the boundaries (7.12% unramped on number-density h); target 1% not met; "
+       "worst particle 3.70% at the boundaries; target 1% not met; "
        "bound 1.29x; the shells unramped give 8.75%, an asymmetric split 15.3%",
        {asym, "apr_nested_ramp_off"}},
       {"rho_dev_max_d1_derefine", "rho_dev_max", "d1_l1_derefine", CheckKind::below, 0.0215, 0.0, st,
@@ -262,7 +262,7 @@ APRSPH_PROBLEM(apr_static_box) {
        {asym, "apr_nested_ramp_off"}},
       {"blip_max_d2_l3", "blip_max", "d2_l3_refine", CheckKind::below, 0.06, 0.0, {Tier::standard, Tier::full},
        "three nested levels, 2D, peak |drho/rho| within 2h of any boundary over the run: measured 4.63% with the "
-       "h ramp through every shell (14.4% unramped on number-density h); target 1% not met; bound 1.3x; the "
+       "h ramp through every shell; target 1% not met; bound 1.3x; the "
        "shells unramped (mass h) give 62.1%, an asymmetric split 20.4%",
        {"apr_nested_ramp_off", asym}},
       {"rho_dev_max_d2_derefine", "rho_dev_max", "d2_l1_derefine", CheckKind::below, 0.16, 0.0, {Tier::standard, Tier::full},

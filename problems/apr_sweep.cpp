@@ -86,12 +86,12 @@ APRSPH_PROBLEM(apr_sweep) {
        {asym}},
       {"energy_d1_l3_m2", "energy_drift_max", "d1_l3_m2", CheckKind::conservation_bound, 3.2e-4, 0.0, st,
        "three levels at Mach 2 (children h/8 in 1D), the h ramp through every shell: largest over the run "
-       "2.12e-4 (7.6e-4 with the shells unramped on number-density h), bound 1.5x; the shells unramped (mass h) "
+       "2.12e-4, bound 1.5x; the shells unramped (mass h) "
        "give 1.46e-3, an asymmetric split 7.9e-4",
        {asym, nested}},
       {"rho_dev_max_d1_l3_m2", "rho_dev_max", "d1_l3_m2", CheckKind::below, 0.071, 0.0, st,
        "three levels at Mach 2, worst particle anywhere at any step: measured 5.49%, at a boundary, with the h "
-       "ramp through every shell (9.38% unramped on number-density h); bound 1.29x; the shells unramped (mass h) "
+       "ramp through every shell; bound 1.29x; the shells unramped (mass h) "
        "give 15.7%, an asymmetric split 20.8%",
        {asym, nested}},
       {"v_noise_d1_m2", "v_noise", "d1_l1_m2", CheckKind::below, 0.0125, 0.0, st,

@@ -261,16 +261,14 @@ APRSPH_PROBLEM(blast_through_zone) {
   p.checks = {
       {"blip_max_d2_out", "blip_max", "d2_out_apr", CheckKind::below, 0.22, 0.0, all,
        "largest |rho - shell mean| / rho0 within 2 h of the boundary, away from the front, at 200 times: measured "
-       "0.183 (0.171 before splits and merges waited for their neighbours; uniform lattice, the same band: 0.086), "
-       "bound 1.2x; without the conductivity 0.242, the limiter not waking sleepers 1.05",
+       "0.183 (uniform lattice, the same band: 0.086), bound 1.2x; without the conductivity 0.242, the limiter not waking sleepers 1.05",
        {nocond, nowake}},
       {"blip_rms_d2_out", "blip_rms", "d2_out_apr", CheckKind::below, 0.065, 0.0, all,
        "rms of the same in the band, largest over the run: measured 0.0501 (uniform 0.031), bound 1.3x; without "
        "the conductivity 0.0745, no wake-up 0.546",
        {nocond, nowake}},
       {"blip_max_d2_in", "blip_max", "d2_in_apr", CheckKind::below, 0.128, 0.0, all,
-       "the shock entering the zone: measured 0.1036 (0.0985 before splits waited for their neighbours; uniform "
-       "0.073), bound 1.24x; without the conductivity 0.204",
+       "the shock entering the zone: measured 0.1036 (uniform 0.073), bound 1.24x; without the conductivity 0.204",
        {nocond}},
       {"blip_max_d3_out", "blip_max", "d3_out_apr", CheckKind::below, 0.066, 0.0, all,
        "3D (40^3), the shock leaving the zone: measured 0.0543 (uniform 0.038), bound 1.22x; without the "
