@@ -13,6 +13,9 @@ endif()
 option(APRSPH_BUILD_TESTS "Build the GoogleTest suites and register ctest tests" ON)
 option(APRSPH_NATIVE "Optimise for the build machine (-march=native)" OFF)
 option(APRSPH_FUZZ "Build the libFuzzer targets (clang; see ci/fuzz)" OFF)
+# The decomposition over MPI processes (solver/mpi, header-only) and its agreement tests. The
+# library and the aprsph command do not link MPI either way; AUTO builds the tests when MPI is found.
+set(APRSPH_MPI AUTO CACHE STRING "MPI agreement tests: ON, OFF or AUTO (when an MPI library is found)")
 
 # Debian's system interpreter carries python3-numpy/h5py/matplotlib/pytest; another python3 may
 # come first on PATH (pyenv), so the interpreter is pinned here and passed to every script.
@@ -27,6 +30,14 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
+set(APRSPH_WITH_MPI OFF)
+if(APRSPH_MPI STREQUAL "ON")
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  set(APRSPH_WITH_MPI ON)
+elseif(APRSPH_MPI STREQUAL "AUTO")
+  find_package(MPI QUIET COMPONENTS CXX)
+  set(APRSPH_WITH_MPI ${MPI_CXX_FOUND})
+endif()
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 
 # Warnings and optimisation flags as an INTERFACE target that every layer links.

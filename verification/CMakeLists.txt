@@ -70,6 +70,20 @@ if(APRSPH_BUILD_TESTS)
     APRSPH_PROBLEMS_DIR="${PROJECT_SOURCE_DIR}/problems")
   aprsph_discover_tests(aprsph_verification_tests unit verification)
 
+  # mpi.np<P>: a run decomposed over P processes against the same run in one (verification/mpi),
+  # with one OpenMP thread per process; 4 processes oversubscribe a 2-core machine.
+  if(APRSPH_WITH_MPI)
+    add_executable(aprsph_mpi_tests mpi/mpi_agreement_test.cpp)
+    target_link_libraries(aprsph_mpi_tests PRIVATE aprsph_problems aprsph_verification MPI::MPI_CXX GTest::gtest)
+    foreach(np 1 2 4)
+      add_test(NAME mpi.np${np}
+        COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe ${MPIEXEC_PREFLAGS}
+                $<TARGET_FILE:aprsph_mpi_tests> ${MPIEXEC_POSTFLAGS})
+      set_tests_properties(mpi.np${np} PROPERTIES LABELS "mpi" PROCESSORS 2 ENVIRONMENT
+        "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+    endforeach()
+  endif()
+
   # verify.<problem>.<tier>: the catalogue as ctest tests, labelled by tier (ctest -L smoke is the CI gate);
   # each also runs the Python report, whose recheck of the metrics from the snapshots must agree.
   # The smoke tier's runs and the defect proofs take one thread each, and ctest -j spreads the tests over

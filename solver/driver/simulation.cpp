@@ -30,12 +30,21 @@ std::vector<int> Simulation<D>::all_indices() const {
 
 template <int D>
 void Simulation<D>::rebuild_tree() {
-  if (particles.size() == 0 && tree_.size() == 0) return;
+  if (!domain && particles.size() == 0 && tree_.size() == 0) return;
+  if (domain) {
+    timed("exchange", [&] {
+      resize_timestep_state();
+      const double support = kernels::dispatch<D>(hydro.kernel, [](auto k) { return decltype(k)::kSupport; });
+      domain->exchange(particles, box, support, ts_.dt_wanted);
+      resize_timestep_state();
+    });
+  }
   timed("tree", [&] {
     tree_.defect_open_own_h = defects.neighbour_opening;
     tree_.build(particles.pos, particles.h, box);
     particles.reorder(tree_.permutation());
     if (ts_.size() == particles.size()) ts_.reorder(tree_.permutation());
+    if (domain) domain->reordered(tree_.permutation());
     tree_.relabel_identity();
   });
   moved_since_build_ = 0.0;
@@ -94,6 +103,16 @@ void Simulation<D>::kick_inherited(double half) {
 template <int D>
 std::size_t Simulation<D>::add_point_mass(const PointMassSpec<D>& s) {
   return point_masses.add(s, particles.ids.take());
+}
+
+template <int D>
+void Simulation<D>::density_stage(const std::vector<int>& active) {
+  local_sound_speeds();
+  DensityStats ds;
+  timed("density", [&] { ds = compute_density(particles, tree_, box, hydro, vel_pred_, active, defects); });
+  timers.counts["density_iterations"] += ds.iterations;
+  timers.counts["density_neighbours"] += ds.neighbours;
+  timers.counts["density_searches"] += ds.re_searches;
 }
 
 template <int D>
@@ -220,19 +239,30 @@ void Simulation<D>::derivatives(double dt_switch) {
     dt_next = std::min(dt_pm_, dt_max);
     return;
   }
-  const std::vector<int> active = all_indices();
-  divv_old_ = particles.divv;
-  local_sound_speeds();
-  DensityStats ds;
-  timed("density", [&] { ds = compute_density(particles, tree_, box, hydro, vel_pred_, active, defects); });
-  timers.counts["density_iterations"] += ds.iterations;
-  timers.counts["density_neighbours"] += ds.neighbours;
-  timers.counts["density_searches"] += ds.re_searches;
-  // The tree's h must follow the new smoothing lengths for the symmetric force query.
-  timed("tree", [&] { tree_.refit(particles.pos, particles.h); });
+  std::vector<int> active = owned_indices();
+  for (;;) {
+    divv_old_ = particles.divv;
+    const std::vector<double> h_start = domain ? particles.h : std::vector<double>{};
+    density_stage(active);
+    bool again = false;
+    if (domain) timed("exchange", [&] { again = domain->reach_exceeded(particles); });
+    if (!again) break;
+    // An h outgrew the ghosts' reach: the same density pass again, from the same start, with the
+    // ghosts chosen for the grown h.
+    ++timers.counts["ghost_reach_redone"];
+    particles.h = h_start;
+    particles.divv = divv_old_;
+    drop_ghosts();
+    rebuild_tree();
+    predict_all(pred_half_dt_);
+    active = owned_indices();
+  }
   timed("switch", [&] {
     update_viscosity_switch(particles, hydro, u_pred_, divv_old_, dt_switch, active, defects, &ts_.dt_wanted);
   });
+  if (domain) timed("exchange", [&] { domain->refresh_ghosts(particles); });
+  // The tree's h must follow the new smoothing lengths for the symmetric force query.
+  timed("tree", [&] { tree_.refit(particles.pos, particles.h); });
   viscosity_stage(active);
   ForceResult fr;
   resize_timestep_state();
@@ -242,7 +272,11 @@ void Simulation<D>::derivatives(double dt_switch) {
   });
   timers.counts["force_pairs"] += fr.pairs;
   const double dt_gravity = gravity_stage(active);
-  const double dt_min = std::min(fr.dt_min, dt_gravity);  // the point masses subcycle
+  double dt_min = std::min(fr.dt_min, dt_gravity);  // the point masses subcycle
+  if (domain) {
+    drop_ghosts();
+    timed("exchange", [&] { dt_min = domain->min_over_processes(dt_min); });
+  }
   if (!(dt_min > 0.0) || !std::isfinite(dt_min))
     throw StabilityError("timestep is not positive and finite at t = " + std::to_string(time));
   dt_next = std::min(dt_min, dt_max);
@@ -263,18 +297,70 @@ void Simulation<D>::initialise() {
   // Point masses alone (an N-body run) are allowed.
   if (particles.size() == 0 && point_masses.empty()) throw InputError("the simulation has no particles");
   validate_point_masses(point_masses, box);
-  rebuild_tree();
-  vel_pred_ = particles.vel;
-  u_pred_ = particles.u;
-  derivatives(0.0);
+  if (domain) {
+    const char* unsupported = !modules_.empty()                           ? "step modules (APR, accretion)"
+                              : !point_masses.empty()                     ? "point masses"
+                              : integrator.individual_timesteps           ? "individual timesteps"
+                              : hydro.shear_viscosity != HydroConfig::ShearViscosity::none ? "a physical viscosity"
+                                                                          : nullptr;
+    if (unsupported)
+      throw InputError(std::string("a run over several processes does not yet support ") + unsupported);
+  }
+  refresh_derivatives();
 }
 
 template <int D>
 void Simulation<D>::refresh_derivatives() {
   rebuild_tree();
-  vel_pred_ = particles.vel;
-  u_pred_ = particles.u;
+  predict_all(0.0);
   derivatives(0.0);
+}
+
+template <int D>
+void Simulation<D>::predict_all(double half_dt) {
+  pred_half_dt_ = half_dt;
+  auto& p = particles;
+  if (half_dt == 0.0) {  // a copy: v + 0 a would turn -0 into +0
+    vel_pred_ = p.vel;
+    u_pred_ = p.u;
+    return;
+  }
+  const std::size_t n = p.size();
+  const bool evolve_u = hydro.eos.evolves_u();
+  vel_pred_.resize(n);
+  u_pred_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    vel_pred_[i] = p.fixed[i] ? p.vel[i] : Vec<D>(p.vel[i] + half_dt * p.acc[i]);
+    u_pred_[i] = (p.fixed[i] || !evolve_u) ? p.u[i] : p.u[i] + half_dt * p.dudt[i];
+  }
+}
+
+template <int D>
+std::vector<int> Simulation<D>::owned_indices() const {
+  if (!domain) return all_indices();
+  const std::vector<char>& ghost = domain->ghost_mask();
+  std::vector<int> idx;
+  idx.reserve(particles.size());
+  for (std::size_t i = 0; i < particles.size(); ++i)
+    if (i >= ghost.size() || !ghost[i]) idx.push_back(static_cast<int>(i));
+  return idx;
+}
+
+template <int D>
+void Simulation<D>::drop_ghosts() {
+  const std::vector<char> ghost = domain->ghost_mask();
+  if (ghost.size() != particles.size()) throw std::logic_error("the domain's ghost mask does not match the particles");
+  particles.remove_if(ghost);
+  // Global steps keep only the bins and the criteria (individual timesteps are refused above).
+  auto keep_owned = [&](auto& v) {
+    std::size_t w = 0;
+    for (std::size_t r = 0; r < v.size(); ++r)
+      if (!ghost[r]) v[w++] = v[r];
+    v.resize(w);
+  };
+  keep_owned(ts_.dt_wanted);
+  keep_owned(ts_.bin);
+  domain->ghosts_dropped();
 }
 
 template <int D>
@@ -317,20 +403,15 @@ double Simulation<D>::global_step(double dt_limit) {
     }
   });
   rebuild_tree();
-  // Predicted velocity and energy at the end of the step, used in the derivatives
-  // (Price et al. 2018, eqs. 77-78).
-  vel_pred_.resize(n);
-  u_pred_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    vel_pred_[i] = p.fixed[i] ? p.vel[i] : Vec<D>(p.vel[i] + 0.5 * dt * p.acc[i]);
-    u_pred_[i] = (p.fixed[i] || !evolve_u) ? p.u[i] : p.u[i] + 0.5 * dt * p.dudt[i];
-  }
+  // Predicted velocity and energy at the end of the step, used in the derivatives.
+  predict_all(0.5 * dt);
   derivatives(dt);
   timed("kick_drift", [&] {
     mirror();
-    if (n == 0) return;
-#pragma omp parallel for schedule(static) if (n > kParallelThreshold)
-    for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t n_now = p.size();  // with a domain, the particles owned after the exchange
+    if (n_now == 0) return;
+#pragma omp parallel for schedule(static) if (n_now > kParallelThreshold)
+    for (std::size_t i = 0; i < n_now; ++i) {
       if (p.fixed[i]) continue;
       p.vel[i] += 0.5 * dt * p.acc[i];
       if (evolve_u) p.u[i] += 0.5 * dt * p.dudt[i];
@@ -747,12 +828,7 @@ void Simulation<D>::active_derivatives(const std::vector<int>& active) {
   auto& p = particles;
   divv_old_.resize(p.size());
   for (int i : active) divv_old_[i] = p.divv[i];
-  local_sound_speeds();
-  DensityStats ds;
-  timed("density", [&] { ds = compute_density(p, tree_, box, hydro, vel_pred_, active, defects); });
-  timers.counts["density_iterations"] += ds.iterations;
-  timers.counts["density_neighbours"] += ds.neighbours;
-  timers.counts["density_searches"] += ds.re_searches;
+  density_stage(active);
   for (int i : active) {
     ts_.rho_last[i] = p.rho[i];
     ts_.h_last[i] = p.h[i];

@@ -13,6 +13,7 @@
 
 #include "solver/core/box.hpp"
 #include "solver/driver/conserved.hpp"
+#include "solver/driver/domain.hpp"
 #include "solver/hydro/forces.hpp"
 #include "solver/hydro/hydro_config.hpp"
 #include "solver/integrate/timestep_bins.hpp"
@@ -152,6 +153,11 @@ class Simulation {
 
   std::vector<int> all_indices() const;
 
+  // Decomposed over processes (solver/mpi): this process's share. Null, the default: every
+  // particle is owned and no hook runs. Global steps of hydrodynamics alone for now: initialise()
+  // refuses a domain with modules, point masses, individual timesteps or physical viscosity.
+  std::shared_ptr<Domain<D>> domain;
+
  private:
   NeighbourTree<D> tree_;
   std::vector<std::unique_ptr<StepModule<D>>> modules_;
@@ -182,10 +188,20 @@ class Simulation {
   static constexpr std::size_t kRebuildShare = 8;
 
   void derivatives(double dt_switch);
+  // The predicted velocities and energies at the force evaluation (global steps and the first
+  // evaluation), pred_half_dt_ past the kicked state (Price et al. 2018, eqs. 77-78).
+  void predict_all(double half_dt);
+  double pred_half_dt_ = 0.0;
+  // With a domain: the indices of the owned particles (every particle without ghosts); the
+  // ghosts' removal after the force pass.
+  std::vector<int> owned_indices() const;
+  void drop_ghosts();
   // Stages shared by a global and an active-set evaluation: locally isothermal sound speeds
   // before the density pass, the physical viscosity's velocity gradients and nu between density
   // and forces, point-mass gravity after the force pass (returns the gas's orbital criterion).
   void local_sound_speeds();
+  // The sound speeds, then h, rho, Omega and div v of `active`, counted in the timers.
+  void density_stage(const std::vector<int>& active);
   void viscosity_stage(const std::vector<int>& active);
   double gravity_stage(const std::vector<int>& active);
   bool has_mobile_point_masses() const { return !point_masses.empty() && point_masses.any_mobile(); }

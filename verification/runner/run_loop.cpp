@@ -434,6 +434,18 @@ void dry_run_dim(const Problem& problem, const ParamSet& params, const RunOption
 
 }  // namespace
 
+template <int D>
+void set_up_scene(const Problem& problem, ParamSet params, Simulation<D>& sim) {
+  resolve_run_defaults(problem, params);
+  configure_solver(sim, params, RunOptions{});
+  scene_fns<D>(problem).setup(params, sim, true);
+  const std::string bad = first_invalid_field(sim.particles, "initial conditions: gas", false);
+  if (!bad.empty()) throw InputError(bad);
+}
+template void set_up_scene<1>(const Problem&, ParamSet, Simulation<1>&);
+template void set_up_scene<2>(const Problem&, ParamSet, Simulation<2>&);
+template void set_up_scene<3>(const Problem&, ParamSet, Simulation<3>&);
+
 DryRun dry_run(const Problem& problem, ParamSet params, const RunOptions& opt) {
   if (!opt.restart_from.empty()) throw InputError("--dry-run sets up a fresh run: it cannot be combined with --restart or --resume");
   const SizeEstimate size = checked_size(problem, params, opt);

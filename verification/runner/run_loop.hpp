@@ -52,6 +52,10 @@ struct DryRun {
   double neighbours = 0.0;          // per particle: the kernel's support volume at h_fact on a lattice
   double expected_pairs = 0.0;      // expected_updates x neighbours: the cost of the run
 };
+// The fresh scene of `problem` with `params` (the run defaults resolved), configured as a run starts
+// it and not yet initialised: for a caller that steps it itself (the MPI agreement tests).
+template <int D>
+void set_up_scene(const Problem& problem, ParamSet params, Simulation<D>& sim);
 // Throws InputError as execute_run does (bad parameters, a run too large for the memory limit).
 DryRun dry_run(const Problem& problem, ParamSet params, const RunOptions& opt);
 

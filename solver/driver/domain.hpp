@@ -1,0 +1,40 @@
+// Domain<D>: this process's share of a domain decomposed over several processes (solver/mpi holds
+// the MPI one). A Simulation without one owns every particle and pays nothing: each hook below is
+// behind one null test. With one, the particle set holds the owned particles between steps and,
+// from a tree build to the end of the force pass, also ghosts: copies of other processes'
+// particles within reach of this share, which the density and force sums read but never update.
+#pragma once
+#include <cstddef>
+#include <vector>
+
+#include "solver/core/box.hpp"
+#include "solver/particles/particle_set.hpp"
+
+namespace aprsph {
+
+template <int D>
+class Domain {
+ public:
+  virtual ~Domain() = default;
+  // Before the tree is built: particles that left this share go to their new owners, arrivals are
+  // appended, then ghosts are appended (copies of the particles of other shares whose kernel
+  // support, or whose distance to this share, is within `support` times h of an owned particle,
+  // with room for h to grow). `p` holds no ghosts on entry. `carried` (one entry per particle, e.g.
+  // each particle's timestep criterion) travels with its particle and is resized like the set.
+  virtual void exchange(ParticleSet<D>& p, const Box<D>& box, double support, std::vector<double>& carried) = 0;
+  // The tree build's reorder: particle k is now the particle order[k] was.
+  virtual void reordered(const std::vector<std::size_t>& order) = 0;
+  // After the density pass and the switch: every ghost takes its owner's new values.
+  virtual void refresh_ghosts(ParticleSet<D>& p) = 0;
+  // After the density pass, on every process together: true if an owned particle's h grew past
+  // the reach its ghosts were chosen for, so the exchange must be redone with the new h.
+  virtual bool reach_exceeded(const ParticleSet<D>& p) = 0;
+  // 1 for each ghost, 0 for each owned particle, in the particle set's present order.
+  virtual const std::vector<char>& ghost_mask() const = 0;
+  // Forgets the ghosts (the caller removes them from the particle set with ghost_mask()).
+  virtual void ghosts_dropped() = 0;
+  // The smallest of x over every process (the global timestep).
+  virtual double min_over_processes(double x) = 0;
+};
+
+}  // namespace aprsph

@@ -1,0 +1,253 @@
+// A run decomposed over MPI processes against the same run in one process (ctest label mpi, run
+// under mpiexec with 1, 2 and 4 processes). Every process builds the whole scene from the
+// problem's setup, keeps its share (MpiDomain::take_share) and steps it; the shares are gathered by
+// particle id and compared with the single-process run, which every process also steps.
+#include <gtest/gtest.h>
+#include <mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "solver/mpi/mpi_domain.hpp"
+#include "verification/registry.hpp"
+#include "verification/runner/run_loop.hpp"
+
+namespace {
+
+using namespace aprsph;
+using namespace aprsph::verification;
+
+int world_rank() {
+  int r = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r;
+}
+int world_size() {
+  int s = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &s);
+  return s;
+}
+
+template <int D>
+ParticleSet<D> sorted_by_id(ParticleSet<D> p) {
+  std::vector<std::size_t> order(p.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return p.id[a] < p.id[b]; });
+  p.reorder(order);
+  return p;
+}
+
+template <int D>
+struct Outcome {
+  ParticleSet<D> particles;  // every particle, sorted by id (on rank 0 for a decomposed run)
+  std::vector<double> dts;   // each step's length
+  long redone = 0;           // density passes repeated because an h outgrew the ghosts' reach
+  long ghosts = 0, owned = 0, migrated = 0;  // this process's last exchange, and migrations in all
+};
+
+// `steps` global steps of `problem` with `overrides`, on one process (domain null) or decomposed.
+template <int D>
+Outcome<D> run(const std::string& problem, const std::vector<std::string>& overrides, int steps,
+               std::shared_ptr<MpiDomain<D>> domain) {
+  const Problem& pr = find_problem(problem);
+  ParamSet params = problem_params(pr);
+  params.set_override("dim=" + std::to_string(D));
+  for (const auto& o : overrides) params.set_override(o);
+  Simulation<D> sim;
+  set_up_scene(pr, params, sim);
+  if (domain) {
+    domain->take_share(sim.particles, sim.box);
+    sim.domain = domain;
+  }
+  sim.initialise();
+  Outcome<D> out;
+  for (int k = 0; k < steps; ++k) out.dts.push_back(sim.step());
+  out.redone = sim.timers.counts["ghost_reach_redone"];
+  if (domain) {
+    out.ghosts = domain->ghosts();
+    out.owned = static_cast<long>(sim.particles.size());
+    out.migrated = domain->migrated();
+    out.particles = domain->gather(sim.particles);
+  } else {
+    out.particles = sorted_by_id(sim.particles);
+  }
+  return out;
+}
+
+// The largest differences between two runs, particle by particle (the same ids in the same order).
+struct Difference {
+  double pos = 0.0, vel = 0.0, u = 0.0, rho = 0.0, h = 0.0, dt = 0.0;
+  double momentum = 0.0, energy = 0.0, mass = 0.0;
+  bool same_ids = true;
+  double worst() const { return std::max({pos, vel, u, rho, h, dt}); }
+};
+
+template <int D>
+Difference compare(const Outcome<D>& a, const Outcome<D>& b, double length, double speed) {
+  Difference d;
+  const auto& p = a.particles;
+  const auto& q = b.particles;
+  if (p.size() != q.size() || !std::equal(p.id.begin(), p.id.end(), q.id.begin())) {
+    d.same_ids = false;
+    return d;
+  }
+  Vec<D> mom_p = Vec<D>::Zero(), mom_q = Vec<D>::Zero();
+  double e_p = 0.0, e_q = 0.0, m_p = 0.0, m_q = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    d.pos = std::max(d.pos, (p.pos[i] - q.pos[i]).norm() / length);
+    d.vel = std::max(d.vel, (p.vel[i] - q.vel[i]).norm() / speed);
+    d.u = std::max(d.u, std::abs(p.u[i] - q.u[i]) / q.u[i]);
+    d.rho = std::max(d.rho, std::abs(p.rho[i] - q.rho[i]) / q.rho[i]);
+    d.h = std::max(d.h, std::abs(p.h[i] - q.h[i]) / q.h[i]);
+    mom_p += p.mass[i] * p.vel[i];
+    mom_q += q.mass[i] * q.vel[i];
+    e_p += p.mass[i] * (0.5 * p.vel[i].squaredNorm() + p.u[i]);
+    e_q += q.mass[i] * (0.5 * q.vel[i].squaredNorm() + q.u[i]);
+    m_p += p.mass[i];
+    m_q += q.mass[i];
+  }
+  for (std::size_t k = 0; k < a.dts.size() && k < b.dts.size(); ++k)
+    d.dt = std::max(d.dt, std::abs(a.dts[k] - b.dts[k]) / b.dts[k]);
+  double m_speed = 0.0;
+  for (std::size_t i = 0; i < q.size(); ++i) m_speed += q.mass[i] * speed;
+  d.momentum = (mom_p - mom_q).norm() / m_speed;
+  d.energy = std::abs(e_p - e_q) / std::abs(e_q);
+  d.mass = std::abs(m_p - m_q);
+  return d;
+}
+
+void print(const char* what, const Difference& d) {
+  if (world_rank() != 0) return;
+  std::printf("%s on %d processes: max over particles of |dx|/L %.3g, |dv|/c %.3g, du/u %.3g, drho/rho %.3g, "
+              "dh/h %.3g, ddt/dt %.3g; totals: momentum %.3g, energy %.3g, mass %.3g\n",
+              what, world_size(), d.pos, d.vel, d.u, d.rho, d.h, d.dt, d.momentum, d.energy, d.mass);
+}
+
+// 3D Sod (sod_shock, Phantom's setup: walls at the x ends, periodic in y and z), 10 800 particles,
+// 30 global steps: the shock and the rarefaction have moved particles across the cuts.
+const std::vector<std::string> kSod = {"nx=24", "n_snapshots=0"};
+constexpr int kSodSteps = 30;
+// Sod's tube is 1 long and its fastest signal about 2 (c_l = 1.18 plus the flow).
+constexpr double kSodLength = 1.0, kSodSpeed = 1.0;
+
+// The bound on any field's difference from the single-process run. Round-off only: with ghosts in
+// its tree a process sums each particle's neighbours in another order, and differences of 1e-16
+// grow with the steps: measured at most 1.4e-14 in 2D and 3D (40 and 30 steps) and 7.9e-13 in 1D
+// (450 steps, 4 processes). 1e-10 leaves a factor of 100 over the largest and is still 1e6 below
+// what ghosts left stale through the density pass give (StaleGhostsAreCaught: 1e-4 to 1e-2).
+constexpr double kRoundOff = 1e-10;
+
+// Sod on this many processes against one: the same particles, and fields and totals within
+// round-off (the same bits on one process); shares balanced, particles migrating.
+template <int D>
+void expect_sod_agreement(const std::vector<std::string>& overrides, int steps) {
+  const auto serial = run<D>("sod_shock", overrides, steps, nullptr);
+  auto dom = std::make_shared<MpiDomain<D>>(MPI_COMM_WORLD);
+  const auto parallel = run<D>("sod_shock", overrides, steps, dom);
+  const long total_ghosts = all_reduce(parallel.ghosts, MPI_SUM);
+  const long largest_share = all_reduce(parallel.owned, MPI_MAX);
+  const long migrated = all_reduce(parallel.migrated, MPI_SUM);
+  if (world_rank() != 0) return;
+  const Difference d = compare(parallel, serial, kSodLength, kSodSpeed);
+  const std::string what = std::to_string(D) + "D Sod";
+  print(what.c_str(), d);
+  std::printf("  particles %zu, ghosts %ld (%.1f%% of the owned), largest share %ld, migrated %ld\n",
+              serial.particles.size(), total_ghosts, 100.0 * total_ghosts / serial.particles.size(), largest_share,
+              migrated);
+  ASSERT_TRUE(d.same_ids) << "the gathered shares do not hold every particle exactly once";
+  EXPECT_EQ(d.mass, 0.0);
+  if (world_size() == 1) {
+    // One process builds the tree over the same particles in the same order: the same bits.
+    EXPECT_EQ(d.worst(), 0.0);
+    EXPECT_EQ(d.energy, 0.0);
+  }
+  EXPECT_LE(d.worst(), kRoundOff);
+  EXPECT_LE(d.momentum, kRoundOff);
+  EXPECT_LE(d.energy, kRoundOff);
+  // The cut holds equal counts to within one histogram bin's particles and the 5% recut threshold.
+  EXPECT_LE(static_cast<double>(largest_share), 1.06 * serial.particles.size() / world_size() + 20);
+  // In 1D on two processes the cut lies in the left state, which the rarefaction only just reaches.
+  if (world_size() > 1 && (D > 1 || world_size() > 2)) {
+    EXPECT_GT(migrated, 0) << "the Sod flow should carry particles across the cuts";
+  }
+}
+
+TEST(MpiAgreement, Sod3dMatchesOneProcess) { expect_sod_agreement<3>(kSod, kSodSteps); }
+// 1D: 576 particles, 450 steps (t = 0.24: the rarefaction has reached the middle cut); 2D: 1514
+// particles, 40 steps.
+TEST(MpiAgreement, Sod1dMatchesOneProcess) { expect_sod_agreement<1>({"nx=512", "n_snapshots=0"}, 450); }
+TEST(MpiAgreement, Sod2dMatchesOneProcess) { expect_sod_agreement<2>({"nx=48", "n_snapshots=0"}, 40); }
+
+// No room for h to grow: the first density pass in which an h grows must be redone with new ghosts,
+// and the run must still match.
+TEST(MpiAgreement, GhostReachRedoneWhenHGrows) {
+  const auto serial = run<3>("sod_shock", kSod, 10, nullptr);
+  auto dom = std::make_shared<MpiDomain<3>>(MPI_COMM_WORLD, 1.0);
+  const auto parallel = run<3>("sod_shock", kSod, 10, dom);
+  if (world_rank() != 0) return;
+  const Difference d = compare(parallel, serial, kSodLength, kSodSpeed);
+  print("3D Sod, ghosts without room for h to grow", d);
+  std::printf("  density passes redone: %ld\n", parallel.redone);
+  ASSERT_TRUE(d.same_ids);
+  if (world_size() > 1) {
+    EXPECT_GT(parallel.redone, 0);
+  }
+  EXPECT_LE(d.worst(), kRoundOff);
+}
+
+// The comparison can fail: ghosts that keep the values they had before the density pass (their
+// old h, rho and Omega in the force sums) put the run far outside the round-off bound.
+TEST(MpiAgreement, StaleGhostsAreCaught) {
+  if (world_size() == 1) GTEST_SKIP() << "one process has no ghosts";
+  const auto serial = run<3>("sod_shock", kSod, kSodSteps, nullptr);
+  auto dom = std::make_shared<MpiDomain<3>>(MPI_COMM_WORLD);
+  dom->defect_stale_ghosts = true;
+  const auto parallel = run<3>("sod_shock", kSod, kSodSteps, dom);
+  if (world_rank() != 0) return;
+  const Difference d = compare(parallel, serial, kSodLength, kSodSpeed);
+  print("3D Sod with stale ghosts (planted defect)", d);
+  ASSERT_TRUE(d.same_ids);
+  EXPECT_GT(d.worst(), kRoundOff);
+}
+
+TEST(MpiAgreement, RefusesWhatItDoesNotYetDistribute) {
+  const Problem& pr = find_problem("apr_static_box");
+  ParamSet params = problem_params(pr);
+  params.set_override("dim=2");
+  Simulation<2> sim;
+  set_up_scene(pr, params, sim);
+  sim.domain = std::make_shared<MpiDomain<2>>(MPI_COMM_WORLD);
+  EXPECT_THROW(sim.initialise(), InputError);
+}
+
+TEST(Morton, KeysFollowTheZCurve) {
+  const Vec<2> lo(0.0, 0.0), hi(1.0, 1.0);
+  // The four quadrants in Z order: (0,0) (0,1) (1,0) (1,1), x the leading bit.
+  const double q[4][2] = {{0.25, 0.25}, {0.25, 0.75}, {0.75, 0.25}, {0.75, 0.75}};
+  for (int k = 0; k < 3; ++k)
+    EXPECT_LT(morton_key<2>(Vec<2>(q[k][0], q[k][1]), lo, hi), morton_key<2>(Vec<2>(q[k + 1][0], q[k + 1][1]), lo, hi));
+  EXPECT_EQ(morton_key<2>(Vec<2>(-1.0, -1.0), lo, hi), 0u);  // clamped
+  EXPECT_EQ(morton_key<3>(Vec<3>(2.0, 2.0, 2.0), Vec<3>::Zero(), Vec<3>::Ones()),
+            (std::uint64_t{1} << kMortonBits<3>) - 1);
+  EXPECT_EQ(morton_bin<3>(morton_key<3>(Vec<3>(0.99, 0.99, 0.99), Vec<3>::Zero(), Vec<3>::Ones())),
+            (1u << kMortonBinBits<3>) - 1);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  MPI_Init(&argc, &argv);
+  ::testing::InitGoogleTest(&argc, argv);
+  if (world_rank() != 0) {
+    auto& listeners = ::testing::UnitTest::GetInstance()->listeners();
+    delete listeners.Release(listeners.default_result_printer());
+  }
+  int rc = RUN_ALL_TESTS();
+  rc = all_reduce(rc, MPI_MAX);
+  MPI_Finalize();
+  return rc;
+}
