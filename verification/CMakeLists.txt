@@ -80,7 +80,7 @@ if(APRSPH_BUILD_TESTS)
         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe ${MPIEXEC_PREFLAGS}
                 $<TARGET_FILE:aprsph_mpi_tests> ${MPIEXEC_POSTFLAGS})
       set_tests_properties(mpi.np${np} PROPERTIES LABELS "mpi" PROCESSORS 2 ENVIRONMENT
-        "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+        "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_btl_vader_single_copy_mechanism=none")
     endforeach()
   endif()
 

@@ -6,6 +6,7 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
 #include <numeric>
@@ -222,6 +223,39 @@ TEST(MpiAgreement, RefusesWhatItDoesNotYetDistribute) {
   set_up_scene(pr, params, sim);
   sim.domain = std::make_shared<MpiDomain<2>>(MPI_COMM_WORLD);
   EXPECT_THROW(sim.initialise(), InputError);
+}
+
+// The bit-spreading key against the plain interleaving loop, bit by bit.
+template <int D>
+std::uint64_t interleaved(const std::array<std::uint64_t, D>& c) {
+  std::uint64_t key = 0;
+  for (int b = kMortonBitsPerAxis<D> - 1; b >= 0; --b)
+    for (int k = 0; k < D; ++k) key = (key << 1) | ((c[k] >> b) & 1u);
+  return key;
+}
+template <int D>
+void expect_keys_interleave() {
+  std::uint64_t state = 12345;
+  for (int trial = 0; trial < 1000; ++trial) {
+    std::array<std::uint64_t, D> c{};
+    Vec<D> x;
+    for (int k = 0; k < D; ++k) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      // The middle of one of 2^21 slabs, so that x and its cell (the slab's leading 21 bits, then
+      // the bit of its half) are exact in double precision.
+      const int low = kMortonBitsPerAxis<D> - 21;
+      const std::uint64_t r = state >> 43;
+      c[k] = (r << low) | (low > 0 ? std::uint64_t{1} << (low - 1) : 0);
+      x[k] = (static_cast<double>(r) + 0.5) / static_cast<double>(std::uint64_t{1} << 21);
+    }
+    EXPECT_EQ(morton_key<D>(x, Vec<D>::Zero(), Vec<D>::Ones()), interleaved<D>(c));
+  }
+}
+
+TEST(Morton, KeysInterleaveTheCoordinatesBits) {
+  expect_keys_interleave<1>();
+  expect_keys_interleave<2>();
+  expect_keys_interleave<3>();
 }
 
 TEST(Morton, KeysFollowTheZCurve) {

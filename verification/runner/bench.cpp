@@ -19,24 +19,23 @@ namespace aprsph::verification {
 
 using nlohmann::json;
 
-namespace {
-
-// A 3D periodic cubic lattice with a small sound-wave velocity so every code path is exercised.
-Simulation<3> lattice(int n, const BenchOptions& opt) {
+Simulation<3> bench_lattice(int n, const std::string& kernel, double h_fact) {
   Simulation<3> sim;
   sim.box.periodic = {true, true, true};
-  sim.hydro.kernel = kernels::parse_kernel(opt.kernel);
-  sim.hydro.h_fact = opt.h_fact;
+  sim.hydro.kernel = kernels::parse_kernel(kernel);
+  sim.hydro.h_fact = h_fact;
   const double dx = 1.0 / n, m = dx * dx * dx;
   for (int k = 0; k < n; ++k)
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) {
         const Vec<3> x((i + 0.5) * dx, (j + 0.5) * dx, (k + 0.5) * dx);
         const Vec<3> v(1e-3 * std::sin(2 * M_PI * x[0]), 0, 0);
-        sim.particles.append(x, v, m, opt.h_fact * dx, 1.5);
+        sim.particles.append(x, v, m, h_fact * dx, 1.5);
       }
   return sim;
 }
+
+namespace {
 
 double stage(const Simulation<3>& s, const char* name) {
   auto it = s.timers.seconds.find(name);
@@ -121,7 +120,7 @@ int run_bench(const BenchOptions& opt) {
     const int n = std::max(4, static_cast<int>(std::lround(std::cbrt(target))));
     reset_peak_resident_set();
     const double rss0 = process_status_bytes("VmRSS");
-    auto sim = lattice(n, opt);
+    auto sim = bench_lattice(n, opt.kernel, opt.h_fact);
     sim.initialise();
     sim.timers.seconds.clear();
     const auto t0 = std::chrono::steady_clock::now();

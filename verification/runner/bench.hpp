@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "solver/driver/simulation.hpp"
+
 namespace aprsph::verification {
 
 struct BenchOptions {
@@ -20,5 +22,9 @@ struct BenchOptions {
 };
 
 int run_bench(const BenchOptions& opt);
+
+// The bench's scene: a 3D periodic cubic lattice of n^3 particles with a small sound-wave velocity,
+// so every code path is exercised.
+Simulation<3> bench_lattice(int n, const std::string& kernel, double h_fact);
 
 }  // namespace aprsph::verification
