@@ -299,7 +299,7 @@ void Simulation<D>::initialise() {
   validate_point_masses(point_masses, box);
   if (domain) {
     const char* unsupported = !modules_.empty()                           ? "step modules (APR, accretion)"
-                              : !point_masses.empty()                     ? "point masses"
+                              : has_mobile_point_masses()                 ? "mobile point masses"
                               : integrator.individual_timesteps           ? "individual timesteps"
                               : hydro.shear_viscosity != HydroConfig::ShearViscosity::none ? "a physical viscosity"
                                                                           : nullptr;

@@ -11,6 +11,7 @@
 #include <memory>
 #include <numeric>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "solver/mpi/mpi_domain.hpp"
@@ -51,15 +52,28 @@ struct Outcome {
 };
 
 // `steps` global steps of `problem` with `overrides`, on one process (domain null) or decomposed.
+// strip_modules: the scene's particles, point masses and settings without its step modules (a
+// problem's measurement probe, which is not yet distributed).
 template <int D>
 Outcome<D> run(const std::string& problem, const std::vector<std::string>& overrides, int steps,
-               std::shared_ptr<MpiDomain<D>> domain) {
+               std::shared_ptr<MpiDomain<D>> domain, bool strip_modules = false) {
   const Problem& pr = find_problem(problem);
   ParamSet params = problem_params(pr);
   params.set_override("dim=" + std::to_string(D));
   for (const auto& o : overrides) params.set_override(o);
-  Simulation<D> sim;
-  set_up_scene(pr, params, sim);
+  Simulation<D> scene;
+  set_up_scene(pr, params, scene);
+  Simulation<D> bare;
+  if (strip_modules) {
+    bare.particles = std::move(scene.particles);
+    bare.point_masses = std::move(scene.point_masses);
+    bare.gravity = scene.gravity;
+    bare.box = scene.box;
+    bare.hydro = scene.hydro;
+    bare.integrator = scene.integrator;
+    bare.dt_max = scene.dt_max;
+  }
+  Simulation<D>& sim = strip_modules ? bare : scene;
   if (domain) {
     domain->take_share(sim.particles, sim.box);
     sim.domain = domain;
@@ -183,6 +197,32 @@ TEST(MpiAgreement, Sod3dMatchesOneProcess) { expect_sod_agreement<3>(kSod, kSodS
 TEST(MpiAgreement, Sod1dMatchesOneProcess) { expect_sod_agreement<1>({"nx=512", "n_snapshots=0"}, 450); }
 TEST(MpiAgreement, Sod2dMatchesOneProcess) { expect_sod_agreement<2>({"nx=48", "n_snapshots=0"}, 40); }
 
+// A cold Keplerian ring about a fixed star (keplerian_ring, 2D, 2000 particles, global steps,
+// without its disc probe): a point mass's potential on every process, an open box, a locally
+// isothermal gas, a flow that carries particles across the cuts all the time.
+TEST(MpiAgreement, KeplerianRingMatchesOneProcess) {
+  const std::vector<std::string> ring = {"disc.n=2000", "individual_timesteps=false", "n_snapshots=0"};
+  const auto serial = run<2>("keplerian_ring", ring, 60, nullptr, true);
+  auto dom = std::make_shared<MpiDomain<2>>(MPI_COMM_WORLD);
+  const auto parallel = run<2>("keplerian_ring", ring, 60, dom, true);
+  const long migrated = all_reduce(parallel.migrated, MPI_SUM);
+  if (world_rank() != 0) return;
+  // The ring spans R = 0.5-2 with orbital speeds up to 1.4.
+  const Difference d = compare(parallel, serial, 2.0, 1.0);
+  print("2D Keplerian ring", d);
+  std::printf("  migrated %ld\n", migrated);
+  ASSERT_TRUE(d.same_ids);
+  if (world_size() == 1) {
+    EXPECT_EQ(d.worst(), 0.0);
+  }
+  EXPECT_LE(d.worst(), kRoundOff);
+  EXPECT_LE(d.momentum, kRoundOff);
+  EXPECT_LE(d.energy, kRoundOff);
+  if (world_size() > 1) {
+    EXPECT_GT(migrated, 0);
+  }
+}
+
 // No room for h to grow: the first density pass in which an h grows must be redone with new ghosts,
 // and the run must still match.
 TEST(MpiAgreement, GhostReachRedoneWhenHGrows) {
@@ -215,14 +255,34 @@ TEST(MpiAgreement, StaleGhostsAreCaught) {
   EXPECT_GT(d.worst(), kRoundOff);
 }
 
-TEST(MpiAgreement, RefusesWhatItDoesNotYetDistribute) {
-  const Problem& pr = find_problem("apr_static_box");
+// What is not yet distributed is refused with an InputError naming it, before anything is stepped:
+// a step module (APR), individual timesteps, a mobile point mass.
+std::string refusal(const std::string& problem, const std::vector<std::string>& overrides, bool mobile_point_mass) {
+  const Problem& pr = find_problem(problem);
   ParamSet params = problem_params(pr);
   params.set_override("dim=2");
+  for (const auto& o : overrides) params.set_override(o);
   Simulation<2> sim;
   set_up_scene(pr, params, sim);
+  if (mobile_point_mass) {  // in the middle of the tube, its box opened (point masses need an open box)
+    sim.box.periodic.fill(false);
+    sim.add_point_mass(PointMassSpec<2>{0.5 * (sim.box.lo + sim.box.hi), Vec<2>::Zero(), 1e-3});
+  }
   sim.domain = std::make_shared<MpiDomain<2>>(MPI_COMM_WORLD);
-  EXPECT_THROW(sim.initialise(), InputError);
+  try {
+    sim.initialise();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(MpiAgreement, RefusesWhatItDoesNotYetDistribute) {
+  EXPECT_NE(refusal("apr_static_box", {"n_snapshots=0"}, false).find("step modules"), std::string::npos);
+  EXPECT_NE(refusal("sod_shock", {"nx=32", "individual_timesteps=true"}, false).find("individual timesteps"),
+            std::string::npos);
+  EXPECT_NE(refusal("sod_shock", {"nx=32"}, true).find("mobile point masses"), std::string::npos);
+  EXPECT_EQ(refusal("sod_shock", {"nx=32"}, false), "");
 }
 
 // The bit-spreading key against the plain interleaving loop, bit by bit.
