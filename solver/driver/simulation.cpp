@@ -234,7 +234,7 @@ void Simulation<D>::restore_timestep_state(std::vector<double> dt_wanted, std::v
 
 template <int D>
 void Simulation<D>::derivatives(double dt_switch) {
-  if (particles.size() == 0) {  // point masses alone
+  if (particles.size() == 0 && !domain) {  // point masses alone (a share may be empty for a while)
     gravity_stage({});
     dt_next = std::min(dt_pm_, dt_max);
     return;
@@ -295,7 +295,7 @@ void Simulation<D>::derivatives(double dt_switch) {
 template <int D>
 void Simulation<D>::initialise() {
   // Point masses alone (an N-body run) are allowed.
-  if (particles.size() == 0 && point_masses.empty()) throw InputError("the simulation has no particles");
+  if (particles.size() == 0 && point_masses.empty() && !domain) throw InputError("the simulation has no particles");
   validate_point_masses(point_masses, box);
   if (domain) {
     const char* unsupported = !modules_.empty()                           ? "step modules (APR, accretion)"

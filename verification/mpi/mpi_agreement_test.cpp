@@ -56,7 +56,7 @@ struct Outcome {
 // problem's measurement probe, which is not yet distributed).
 template <int D>
 Outcome<D> run(const std::string& problem, const std::vector<std::string>& overrides, int steps,
-               std::shared_ptr<MpiDomain<D>> domain, bool strip_modules = false) {
+               std::shared_ptr<MpiDomain<D>> domain, bool strip_modules = false, bool all_on_root = false) {
   const Problem& pr = find_problem(problem);
   ParamSet params = problem_params(pr);
   params.set_override("dim=" + std::to_string(D));
@@ -75,7 +75,10 @@ Outcome<D> run(const std::string& problem, const std::vector<std::string>& overr
   }
   Simulation<D>& sim = strip_modules ? bare : scene;
   if (domain) {
-    domain->take_share(sim.particles, sim.box);
+    // all_on_root: rank 0 starts with every particle and the others with none, so the first
+    // exchange cuts the ranges and migrates nearly everything.
+    if (!all_on_root) domain->take_share(sim.particles, sim.box);
+    else if (world_rank() != 0) sim.particles.resize(0);
     sim.domain = domain;
   }
   sim.initialise();
@@ -221,6 +224,20 @@ TEST(MpiAgreement, KeplerianRingMatchesOneProcess) {
   if (world_size() > 1) {
     EXPECT_GT(migrated, 0);
   }
+}
+
+// Empty shares at the start (rank 0 holds the whole scene): the first exchange hands out the shares.
+TEST(MpiAgreement, StartsFromOneProcessHoldingEverything) {
+  const auto serial = run<2>("sod_shock", {"nx=48", "n_snapshots=0"}, 20, nullptr);
+  auto dom = std::make_shared<MpiDomain<2>>(MPI_COMM_WORLD);
+  const auto parallel = run<2>("sod_shock", {"nx=48", "n_snapshots=0"}, 20, dom, false, true);
+  const long largest_share = all_reduce(parallel.owned, MPI_MAX);
+  if (world_rank() != 0) return;
+  const Difference d = compare(parallel, serial, kSodLength, kSodSpeed);
+  print("2D Sod from one process holding everything", d);
+  ASSERT_TRUE(d.same_ids);
+  EXPECT_LE(d.worst(), kRoundOff);
+  EXPECT_LE(static_cast<double>(largest_share), 1.06 * serial.particles.size() / world_size() + 20);
 }
 
 // No room for h to grow: the first density pass in which an h grows must be redone with new ghosts,
