@@ -26,15 +26,22 @@ class Domain {
   virtual void reordered(const std::vector<std::size_t>& order) = 0;
   // After the density pass and the switch: every ghost takes its owner's new values.
   virtual void refresh_ghosts(ParticleSet<D>& p) = 0;
-  // After the density pass, on every process together: true if an owned particle's h grew past
-  // the reach its ghosts were chosen for, so the exchange must be redone with the new h.
-  virtual bool reach_exceeded(const ParticleSet<D>& p) = 0;
+  // After the density pass, on every process together. `failed`: the pass failed here (an h that
+  // did not converge, as one does whose neighbours beyond the reach are missing). Returns
+  // Reach::enough; Reach::redo if some owned particle's h grew past the reach its ghosts were
+  // chosen for, or the pass failed somewhere, so the exchange must be redone with a longer reach;
+  // Reach::given_up on every process once the reach has grown so far that a failure is the
+  // physics's own (the caller throws on every process).
+  enum class Reach { enough, redo, given_up };
+  virtual Reach reach_exceeded(const ParticleSet<D>& p, bool failed) = 0;
   // 1 for each ghost, 0 for each owned particle, in the particle set's present order.
   virtual const std::vector<char>& ghost_mask() const = 0;
   // Forgets the ghosts (the caller removes them from the particle set with ghost_mask()).
   virtual void ghosts_dropped() = 0;
   // The smallest of x over every process (the global timestep).
   virtual double min_over_processes(double x) = 0;
+  // Each entry summed over every process, the same bits on each (the gas's kicks on point masses).
+  virtual void sum_over_processes(std::vector<double>& x) = 0;
 };
 
 }  // namespace aprsph

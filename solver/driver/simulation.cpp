@@ -243,10 +243,22 @@ void Simulation<D>::derivatives(double dt_switch) {
   for (;;) {
     divv_old_ = particles.divv;
     const std::vector<double> h_start = domain ? particles.h : std::vector<double>{};
-    density_stage(active);
-    bool again = false;
-    if (domain) timed("exchange", [&] { again = domain->reach_exceeded(particles); });
-    if (!again) break;
+    if (!domain) {
+      density_stage(active);
+      break;
+    }
+    // With a domain every process must reach the collective check, so a failed pass is caught here.
+    std::string failure;
+    try {
+      density_stage(active);
+    } catch (const StabilityError& e) {
+      failure = e.what();
+    }
+    typename Domain<D>::Reach reach{};
+    timed("exchange", [&] { reach = domain->reach_exceeded(particles, !failure.empty()); });
+    if (reach == Domain<D>::Reach::given_up)
+      throw StabilityError(failure.empty() ? "the density pass failed on another process" : failure);
+    if (reach == Domain<D>::Reach::enough) break;
     // An h outgrew the ghosts' reach: the same density pass again, from the same start, with the
     // ghosts chosen for the grown h.
     ++timers.counts["ghost_reach_redone"];
@@ -299,7 +311,6 @@ void Simulation<D>::initialise() {
   validate_point_masses(point_masses, box);
   if (domain) {
     const char* unsupported = !modules_.empty()                           ? "step modules (APR, accretion)"
-                              : has_mobile_point_masses()                 ? "mobile point masses"
                               : integrator.individual_timesteps           ? "individual timesteps"
                               : hydro.shear_viscosity != HydroConfig::ShearViscosity::none ? "a physical viscosity"
                                                                           : nullptr;
@@ -384,9 +395,23 @@ double Simulation<D>::global_step(double dt_limit) {
   const std::size_t n = p.size();
   const bool evolve_u = hydro.eos.evolves_u();
   const bool mobile = has_mobile_point_masses();
-  const std::vector<int> everyone = mobile ? all_indices() : std::vector<int>{};
+  // The point masses take the opposite of every gas kick; with a domain, of every process's gas
+  // (the particles owned when it is called: the exchange moves some between the two kicks).
   auto mirror = [&] {
-    if (mobile) mirror_gas_kicks(p, point_masses, gravity, everyone, [&](int) { return 0.5 * dt; });
+    if (!mobile) return;
+    const auto half = [&](int) { return 0.5 * dt; };
+    if (!domain) {
+      mirror_gas_kicks(p, point_masses, gravity, all_indices(), half);
+      return;
+    }
+    std::vector<Vec<D>> kicks;
+    mirror_gas_kicks(p, point_masses, gravity, all_indices(), half, &kicks);
+    std::vector<double> flat(kicks.size() * D);
+    for (std::size_t k = 0; k < kicks.size(); ++k)
+      for (int a = 0; a < D; ++a) flat[k * D + a] = kicks[k][a];
+    timed("exchange", [&] { domain->sum_over_processes(flat); });
+    for (std::size_t k = 0; k < kicks.size(); ++k)
+      for (int a = 0; a < D; ++a) point_masses.vel[k][a] += flat[k * D + a];
   };
   timed("kick_drift", [&] {
     mirror();

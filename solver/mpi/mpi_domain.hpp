@@ -39,6 +39,8 @@ class MpiDomain final : public Domain<D> {
   int rank() const { return rank_; }
   int size() const { return size_; }
   double imbalance_threshold = 0.05;
+  // A density pass that fails with ghosts chosen this far (in kernel supports of h) fails alone.
+  static constexpr double kMaxReach = 8.0;
   // Test-only: ghosts keep the values they were sent with before the density pass.
   bool defect_stale_ghosts = false;
 
@@ -51,9 +53,16 @@ class MpiDomain final : public Domain<D> {
   long migrated() const { return migrated_; }
 
   // Keeps this process's share of a scene that every process built whole (the same particles in
-  // the same order everywhere, as a problem's setup makes them).
+  // the same order everywhere, as a problem's setup makes them). Without it, such a scene would be
+  // held P times over. A scene built in parts needs no call: the first exchange cuts the ranges.
   void take_share(ParticleSet<D>& p, const Box<D>& box) {
-    const std::vector<std::uint64_t> keys = keys_of(p, box);
+    Vec<D> lo = Vec<D>::Constant(INFINITY), hi = Vec<D>::Constant(-INFINITY);
+    for (const auto& x : p.pos) {
+      lo = lo.cwiseMin(x);
+      hi = hi.cwiseMax(x);
+    }
+    set_frame(box, lo, hi);
+    const std::vector<std::uint64_t> keys = keys_of(p);
     std::vector<long> hist(std::size_t{1} << kMortonBinBits<D>, 0);
     for (auto k : keys) ++hist[morton_bin<D>(k)];
     cut_from(hist);
@@ -128,17 +137,23 @@ class MpiDomain final : public Domain<D> {
     }
   }
 
-  bool reach_exceeded(const ParticleSet<D>& p) override {
-    double growth = 0.0;
+  typename Domain<D>::Reach reach_exceeded(const ParticleSet<D>& p, bool failed) override {
+    using R = typename Domain<D>::Reach;
+    double state[2] = {0.0, failed ? 1.0 : 0.0};  // the largest growth of h, and any failure
     for (std::size_t i = 0; i < p.size(); ++i)
-      if (!ghost_[i]) growth = std::max(growth, p.h[i] / h_exchanged_[i]);
-    growth = all_reduce(growth, MPI_MAX, comm_);
-    if (growth <= used_factor_) {
-      next_factor_ = reach_factor_;
-      return false;
+      if (!ghost_[i]) state[0] = std::max(state[0], p.h[i] / h_exchanged_[i]);
+    MPI_Allreduce(MPI_IN_PLACE, state, 2, MPI_DOUBLE, MPI_MAX, comm_);
+    if (state[1] > 0.0) {  // a failed pass: twice the reach, up to kMaxReach
+      if (used_factor_ >= kMaxReach) return R::given_up;
+      next_factor_ = std::min(kMaxReach, 2.0 * used_factor_);
+      return R::redo;
     }
-    next_factor_ = 1.1 * growth;  // room for the grown h
-    return true;
+    if (state[0] <= used_factor_) {
+      next_factor_ = reach_factor_;
+      return R::enough;
+    }
+    next_factor_ = 1.1 * state[0];  // room for the grown h
+    return R::redo;
   }
 
   const std::vector<char>& ghost_mask() const override { return ghost_; }
@@ -159,6 +174,10 @@ class MpiDomain final : public Domain<D> {
 
   double min_over_processes(double x) override { return all_reduce(x, MPI_MIN, comm_); }
 
+  void sum_over_processes(std::vector<double>& x) override {
+    MPI_Allreduce(MPI_IN_PLACE, x.data(), static_cast<int>(x.size()), MPI_DOUBLE, MPI_SUM, comm_);
+  }
+
  private:
   MPI_Comm comm_;
   int rank_ = 0, size_ = 1;
@@ -178,9 +197,47 @@ class MpiDomain final : public Domain<D> {
     return out;
   }
 
-  static std::vector<std::uint64_t> keys_of(const ParticleSet<D>& p, const Box<D>& box) {
+  // The box the keys are taken in: the domain's on periodic axes; on open axes the particles'
+  // extent [lo, hi] and 5% more on each side, fixed until the next recut (a particle outside it
+  // takes the key of the nearest face).
+  Vec<D> frame_lo_ = Vec<D>::Zero(), frame_hi_ = Vec<D>::Ones();
+  void set_frame(const Box<D>& box, const Vec<D>& lo, const Vec<D>& hi) {
+    for (int k = 0; k < D; ++k) {
+      if (box.periodic[k] || !(hi[k] >= lo[k])) {
+        frame_lo_[k] = box.lo[k];
+        frame_hi_[k] = box.hi[k];
+        continue;
+      }
+      const double margin = 0.05 * std::max(hi[k] - lo[k], 1e-12 * std::max(1.0, std::abs(lo[k])));
+      frame_lo_[k] = lo[k] - margin;
+      frame_hi_[k] = hi[k] + margin;
+    }
+  }
+  // The same frame on every process: the extent of all their particles.
+  void set_frame_everywhere(const ParticleSet<D>& p, const Box<D>& box) {
+    std::vector<double> ext(2 * D);
+    for (int k = 0; k < D; ++k) {
+      ext[k] = INFINITY;       // -min
+      ext[D + k] = -INFINITY;  // max
+    }
+    for (const auto& x : p.pos)
+      for (int k = 0; k < D; ++k) {
+        ext[k] = std::min(ext[k], x[k]);
+        ext[D + k] = std::max(ext[D + k], x[k]);
+      }
+    for (int k = 0; k < D; ++k) ext[k] = -ext[k];
+    MPI_Allreduce(MPI_IN_PLACE, ext.data(), 2 * D, MPI_DOUBLE, MPI_MAX, comm_);
+    Vec<D> lo, hi;
+    for (int k = 0; k < D; ++k) {
+      lo[k] = -ext[k];
+      hi[k] = ext[D + k];
+    }
+    set_frame(box, lo, hi);
+  }
+
+  std::vector<std::uint64_t> keys_of(const ParticleSet<D>& p) const {
     std::vector<std::uint64_t> k(p.size());
-    for (std::size_t i = 0; i < p.size(); ++i) k[i] = morton_key<D>(p.pos[i], box.lo, box.hi);
+    for (std::size_t i = 0; i < p.size(); ++i) k[i] = morton_key<D>(p.pos[i], frame_lo_, frame_hi_);
     return k;
   }
 
@@ -272,7 +329,7 @@ class MpiDomain final : public Domain<D> {
   // Particles whose key left this range go to their new owner; the ranges are recut first when
   // the shares they would give are out of balance.
   void migrate(ParticleSet<D>& p, const Box<D>& box, std::vector<double>& carried) {
-    const std::vector<std::uint64_t> keys = keys_of(p, box);
+    std::vector<std::uint64_t> keys = keys_of(p);
     auto owners = [&] {
       std::vector<int> o(p.size());
       for (std::size_t i = 0; i < p.size(); ++i) o[i] = owner_of(keys[i]);
@@ -290,6 +347,8 @@ class MpiDomain final : public Domain<D> {
       recut = total > 0 && static_cast<double>(largest) * size_ > (1.0 + imbalance_threshold) * static_cast<double>(total);
     }
     if (recut) {
+      set_frame_everywhere(p, box);
+      keys = keys_of(p);
       std::vector<long> hist(std::size_t{1} << kMortonBinBits<D>, 0);
       for (auto k : keys) ++hist[morton_bin<D>(k)];
       MPI_Allreduce(MPI_IN_PLACE, hist.data(), static_cast<int>(hist.size()), MPI_LONG, MPI_SUM, comm_);
@@ -350,7 +409,7 @@ class MpiDomain final : public Domain<D> {
     {
       std::vector<int> slot(std::size_t{1} << kPieceBits, -1);
       for (std::size_t i = 0; i < n; ++i) {
-        const auto c = static_cast<std::size_t>(morton_key<D>(p.pos[i], box.lo, box.hi) >> (kMortonBits<D> - kPieceBits));
+        const auto c = static_cast<std::size_t>(morton_key<D>(p.pos[i], frame_lo_, frame_hi_) >> (kMortonBits<D> - kPieceBits));
         if (slot[c] < 0) {
           slot[c] = static_cast<int>(mine.size());
           mine.push_back({p.pos[i], p.pos[i], 0.0});

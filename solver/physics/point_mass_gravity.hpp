@@ -124,13 +124,15 @@ void refresh_point_mass_gravity(ParticleSet<D>& p, const PointMassSet<D>& pm, co
 // The back-reaction of a gas kick: gas particle i kicked by half(i) * acc_i gives each mobile point
 // mass k the opposite impulse, dv_k = half(i) m_i g_ik (x_i - x_k) (the pull of k on i, times
 // -m_i / M_k, with M_k cancelled). Summed in fixed chunks of `which`, so the bits do not depend on
-// the thread count.
+// the thread count. With `kicks`, the summed impulses are written there (one per point mass, zero
+// for none) instead of added to the velocities: a process's share, to be summed over processes.
 template <int D, class Half>
 void mirror_gas_kicks(const ParticleSet<D>& p, PointMassSet<D>& pm, const GravityConfig& g,
-                      const std::vector<int>& which, Half&& half) {
+                      const std::vector<int>& which, Half&& half, std::vector<Vec<D>>* kicks = nullptr) {
   const std::size_t K = pm.size();
   constexpr int kChunk = 1024;
   const int n = static_cast<int>(which.size());
+  if (kicks) kicks->assign(K, Vec<D>::Zero());
   if (n == 0) return;
   const int n_chunks = (n + kChunk - 1) / kChunk;
   std::vector<Vec<D>> part(static_cast<std::size_t>(n_chunks) * K, Vec<D>::Zero());
@@ -148,7 +150,7 @@ void mirror_gas_kicks(const ParticleSet<D>& p, PointMassSet<D>& pm, const Gravit
     }
   }
   for (int c = 0; c < n_chunks; ++c)
-    for (std::size_t k = 0; k < K; ++k) pm.vel[k] += part[c * K + k];
+    for (std::size_t k = 0; k < K; ++k) (kicks ? (*kicks)[k] : pm.vel[k]) += part[c * K + k];
 }
 
 // Point mass <-> point mass accelerations by direct summation (softening: the larger of the two

@@ -49,6 +49,7 @@ struct Outcome {
   std::vector<double> dts;   // each step's length
   long redone = 0;           // density passes repeated because an h outgrew the ghosts' reach
   long ghosts = 0, owned = 0, migrated = 0;  // this process's last exchange, and migrations in all
+  PointMassSet<D> point_masses;  // every process holds them all
 };
 
 // `steps` global steps of `problem` with `overrides`, on one process (domain null) or decomposed.
@@ -85,6 +86,7 @@ Outcome<D> run(const std::string& problem, const std::vector<std::string>& overr
   Outcome<D> out;
   for (int k = 0; k < steps; ++k) out.dts.push_back(sim.step());
   out.redone = sim.timers.counts["ghost_reach_redone"];
+  out.point_masses = sim.point_masses;
   if (domain) {
     out.ghosts = domain->ghosts();
     out.owned = static_cast<long>(sim.particles.size());
@@ -100,8 +102,9 @@ Outcome<D> run(const std::string& problem, const std::vector<std::string>& overr
 struct Difference {
   double pos = 0.0, vel = 0.0, u = 0.0, rho = 0.0, h = 0.0, dt = 0.0;
   double momentum = 0.0, energy = 0.0, mass = 0.0;
+  double pm_pos = 0.0, pm_vel = 0.0;  // point masses (none: 0)
   bool same_ids = true;
-  double worst() const { return std::max({pos, vel, u, rho, h, dt}); }
+  double worst() const { return std::max({pos, vel, u, rho, h, dt, pm_pos, pm_vel}); }
 };
 
 template <int D>
@@ -132,6 +135,15 @@ Difference compare(const Outcome<D>& a, const Outcome<D>& b, double length, doub
     d.dt = std::max(d.dt, std::abs(a.dts[k] - b.dts[k]) / b.dts[k]);
   double m_speed = 0.0;
   for (std::size_t i = 0; i < q.size(); ++i) m_speed += q.mass[i] * speed;
+  const auto& pa = a.point_masses;
+  const auto& pb = b.point_masses;
+  for (std::size_t k = 0; k < pa.size() && k < pb.size(); ++k) {
+    d.pm_pos = std::max(d.pm_pos, (pa.pos[k] - pb.pos[k]).norm() / length);
+    d.pm_vel = std::max(d.pm_vel, (pa.vel[k] - pb.vel[k]).norm() / speed);
+    mom_p += pa.mass[k] * pa.vel[k];
+    mom_q += pb.mass[k] * pb.vel[k];
+    m_speed += pb.mass[k] * speed;
+  }
   d.momentum = (mom_p - mom_q).norm() / m_speed;
   d.energy = std::abs(e_p - e_q) / std::abs(e_q);
   d.mass = std::abs(m_p - m_q);
@@ -154,9 +166,10 @@ constexpr double kSodLength = 1.0, kSodSpeed = 1.0;
 
 // The bound on any field's difference from the single-process run. Round-off only: with ghosts in
 // its tree a process sums each particle's neighbours in another order, and differences of 1e-16
-// grow with the steps: measured at most 1.4e-14 in 2D and 3D (40 and 30 steps) and 7.9e-13 in 1D
-// (450 steps, 4 processes). 1e-10 leaves a factor of 100 over the largest and is still 1e6 below
-// what ghosts left stale through the density pass give (StaleGhostsAreCaught: 1e-4 to 1e-2).
+// grow with the steps: measured at most 6.5e-14 for Sod in 2D and 3D and the ring, 5.7e-13 for 1D
+// Sod (450 steps) and 1.1e-12 for the flyby (80 steps on 4 processes). 1e-10 leaves a factor of 90
+// over the largest and is still 1e6 below what ghosts left stale through the density pass give
+// (StaleGhostsAreCaught: 4e-4 to 2e-2).
 constexpr double kRoundOff = 1e-10;
 
 // Sod on this many processes against one: the same particles, and fields and totals within
@@ -200,22 +213,23 @@ TEST(MpiAgreement, Sod3dMatchesOneProcess) { expect_sod_agreement<3>(kSod, kSodS
 TEST(MpiAgreement, Sod1dMatchesOneProcess) { expect_sod_agreement<1>({"nx=512", "n_snapshots=0"}, 450); }
 TEST(MpiAgreement, Sod2dMatchesOneProcess) { expect_sod_agreement<2>({"nx=48", "n_snapshots=0"}, 40); }
 
-// A cold Keplerian ring about a fixed star (keplerian_ring, 2D, 2000 particles, global steps,
-// without its disc probe): a point mass's potential on every process, an open box, a locally
-// isothermal gas, a flow that carries particles across the cuts all the time.
-TEST(MpiAgreement, KeplerianRingMatchesOneProcess) {
-  const std::vector<std::string> ring = {"disc.n=2000", "individual_timesteps=false", "n_snapshots=0"};
-  const auto serial = run<2>("keplerian_ring", ring, 60, nullptr, true);
+// A 2D disc run without its probes and accretion (strip_modules), on this many processes against
+// one: within round-off, particles migrating; the same bits on one process when `exact_alone`.
+// length, speed: the scene's scales for the differences.
+void expect_disc_agreement(const std::string& problem, const std::vector<std::string>& overrides, int steps,
+                           double length, double speed, bool exact_alone) {
+  const auto serial = run<2>(problem, overrides, steps, nullptr, true);
   auto dom = std::make_shared<MpiDomain<2>>(MPI_COMM_WORLD);
-  const auto parallel = run<2>("keplerian_ring", ring, 60, dom, true);
+  const auto parallel = run<2>(problem, overrides, steps, dom, true);
   const long migrated = all_reduce(parallel.migrated, MPI_SUM);
   if (world_rank() != 0) return;
-  // The ring spans R = 0.5-2 with orbital speeds up to 1.4.
-  const Difference d = compare(parallel, serial, 2.0, 1.0);
-  print("2D Keplerian ring", d);
-  std::printf("  migrated %ld\n", migrated);
+  const Difference d = compare(parallel, serial, length, speed);
+  print(("2D " + problem).c_str(), d);
+  std::printf("  point masses %zu: |dx|/L %.3g, |dv|/c %.3g; migrated %ld\n", parallel.point_masses.size(), d.pm_pos,
+              d.pm_vel, migrated);
   ASSERT_TRUE(d.same_ids);
-  if (world_size() == 1) {
+  ASSERT_EQ(parallel.point_masses.size(), serial.point_masses.size());
+  if (exact_alone && world_size() == 1) {
     EXPECT_EQ(d.worst(), 0.0);
   }
   EXPECT_LE(d.worst(), kRoundOff);
@@ -224,6 +238,23 @@ TEST(MpiAgreement, KeplerianRingMatchesOneProcess) {
   if (world_size() > 1) {
     EXPECT_GT(migrated, 0);
   }
+}
+
+// A cold Keplerian ring about a fixed star (keplerian_ring, 2000 particles, 60 global steps): a
+// point mass's potential on every process, an open box, a locally isothermal gas, a flow that
+// carries particles across the cuts all the time. The ring spans R = 0.5-2, orbital speeds up to 1.4.
+TEST(MpiAgreement, KeplerianRingMatchesOneProcess) {
+  expect_disc_agreement("keplerian_ring", {"disc.n=2000", "individual_timesteps=false", "n_snapshots=0"}, 60, 2.0,
+                        1.0, true);
+}
+
+// A parabolic flyby of a disc (stellar_flyby, 2000 particles, 80 global steps): two live point
+// masses, which every process kicks with the sum over all processes of the gas's pull, and a sound
+// speed that follows both stars. The perturber starts 16 away; speeds up to about 1.6. Not the
+// same bits on one process: a process sums the gas's kicks on each point mass before adding them
+// to its velocity, where one process without a domain adds them chunk by chunk.
+TEST(MpiAgreement, FlybyWithLivePointMassesMatchesOneProcess) {
+  expect_disc_agreement("stellar_flyby", {"disc.n=2000", "n_snapshots=0"}, 80, 16.0, 1.0, false);
 }
 
 // Empty shares at the start (rank 0 holds the whole scene): the first exchange hands out the shares.
@@ -273,19 +304,17 @@ TEST(MpiAgreement, StaleGhostsAreCaught) {
 }
 
 // What is not yet distributed is refused with an InputError naming it, before anything is stepped:
-// a step module (APR), individual timesteps, a mobile point mass.
-std::string refusal(const std::string& problem, const std::vector<std::string>& overrides, bool mobile_point_mass) {
+// a step module (APR), individual timesteps, a physical viscosity.
+std::string refusal(const std::string& problem, const std::vector<std::string>& overrides) {
   const Problem& pr = find_problem(problem);
   ParamSet params = problem_params(pr);
   params.set_override("dim=2");
   for (const auto& o : overrides) params.set_override(o);
   Simulation<2> sim;
   set_up_scene(pr, params, sim);
-  if (mobile_point_mass) {  // in the middle of the tube, its box opened (point masses need an open box)
-    sim.box.periodic.fill(false);
-    sim.add_point_mass(PointMassSpec<2>{0.5 * (sim.box.lo + sim.box.hi), Vec<2>::Zero(), 1e-3});
-  }
-  sim.domain = std::make_shared<MpiDomain<2>>(MPI_COMM_WORLD);
+  auto domain = std::make_shared<MpiDomain<2>>(MPI_COMM_WORLD);
+  domain->take_share(sim.particles, sim.box);
+  sim.domain = domain;
   try {
     sim.initialise();
   } catch (const InputError& e) {
@@ -295,11 +324,11 @@ std::string refusal(const std::string& problem, const std::vector<std::string>& 
 }
 
 TEST(MpiAgreement, RefusesWhatItDoesNotYetDistribute) {
-  EXPECT_NE(refusal("apr_static_box", {"n_snapshots=0"}, false).find("step modules"), std::string::npos);
-  EXPECT_NE(refusal("sod_shock", {"nx=32", "individual_timesteps=true"}, false).find("individual timesteps"),
+  EXPECT_NE(refusal("apr_static_box", {"n_snapshots=0"}).find("step modules"), std::string::npos);
+  EXPECT_NE(refusal("sod_shock", {"nx=32", "individual_timesteps=true"}).find("individual timesteps"), std::string::npos);
+  EXPECT_NE(refusal("sod_shock", {"nx=32", "shear_viscosity=constant", "nu=0.01"}).find("physical viscosity"),
             std::string::npos);
-  EXPECT_NE(refusal("sod_shock", {"nx=32"}, true).find("mobile point masses"), std::string::npos);
-  EXPECT_EQ(refusal("sod_shock", {"nx=32"}, false), "");
+  EXPECT_EQ(refusal("sod_shock", {"nx=32"}), "");
 }
 
 // The bit-spreading key against the plain interleaving loop, bit by bit.
