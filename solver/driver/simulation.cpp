@@ -259,8 +259,8 @@ void Simulation<D>::derivatives(double dt_switch) {
     if (reach == Domain<D>::Reach::given_up)
       throw StabilityError(failure.empty() ? "the density pass failed on another process" : failure);
     if (reach == Domain<D>::Reach::enough) break;
-    // An h outgrew the ghosts' reach: the same density pass again, from the same start, with the
-    // ghosts chosen for the grown h.
+    // An h outgrew the ghosts' reach, or the pass failed for want of ghosts somewhere: the same
+    // density pass again, from the same start, with ghosts chosen for a longer reach.
     ++timers.counts["ghost_reach_redone"];
     particles.h = h_start;
     particles.divv = divv_old_;

@@ -154,9 +154,9 @@ class Simulation {
   std::vector<int> all_indices() const;
 
   // Decomposed over processes (solver/mpi): this process's share. Null, the default: every
-  // particle is owned and no hook runs. Global steps of hydrodynamics, with fixed point masses (a
-  // potential every process evaluates alike), for now: initialise() refuses a domain with modules,
-  // mobile point masses, individual timesteps or physical viscosity.
+  // particle is owned and no hook runs. Global steps of hydrodynamics with point masses (held by
+  // every process; the gas's kicks on live ones summed over the processes) for now: initialise()
+  // refuses a domain with step modules, individual timesteps or physical viscosity.
   std::shared_ptr<Domain<D>> domain;
 
  private:

@@ -2,10 +2,11 @@
 // APRSPH_MPI; see solver/driver/domain.hpp for the hooks). Each process owns the particles whose
 // Morton keys fall in its contiguous range of the key line; the ranges are cut so that each holds
 // as many particles as the others, and recut when the largest share exceeds the mean by more than
-// imbalance_threshold. Ghosts are the other processes' particles within kernel reach of this
-// process's bounding box (periodic images included): sent with every field before the tree build
-// and refreshed (h, rho, Omega, alpha and the rest) after the density pass, so the density and
-// force sums of an owned particle see exactly the neighbours the single-process run sees.
+// imbalance_threshold. Ghosts are the other processes' particles within kernel reach of one of
+// this share's pieces (the bounding boxes of its particles in coarse Morton cells; periodic images
+// included): sent with every field before the tree build and refreshed (h, rho, Omega, alpha and
+// the rest) after the density pass, so the density and force sums of an owned particle see
+// exactly the neighbours the single-process run sees.
 // Particles travel as raw bytes of the particle set's field list, so a new field needs no code here.
 #pragma once
 #include <mpi.h>
@@ -190,10 +191,10 @@ class MpiDomain final : public Domain<D> {
   long ghost_count_ = 0, owned_count_ = 0, recuts_ = 0, migrated_ = 0;
   double bytes_sent_ = 0.0;
 
+  // An empty set with the modules (so the fields) of p.
   static ParticleSet<D> empty_like(const ParticleSet<D>& p) {
     ParticleSet<D> out;
-    for (Module m : {Module::apr, Module::number_density, Module::gravity, Module::local_eos, Module::viscosity})
-      if (p.enabled(m)) out.enable(m);
+    p.for_each_field([&](const FieldInfo& info, const auto&) { out.enable(info.module); });
     return out;
   }
 
