@@ -45,11 +45,13 @@ ParticleSet<D> sorted_by_id(ParticleSet<D> p) {
 
 template <int D>
 struct Outcome {
-  ParticleSet<D> particles;  // every particle, sorted by id (on rank 0 for a decomposed run)
+  // After each step: every particle, sorted by id (on rank 0 for a decomposed run), and the point
+  // masses (every process holds them).
+  std::vector<ParticleSet<D>> particles;
+  std::vector<PointMassSet<D>> point_masses;
   std::vector<double> dts;   // each step's length
   long redone = 0;           // density passes repeated because an h outgrew the ghosts' reach
   long ghosts = 0, owned = 0, migrated = 0;  // this process's last exchange, and migrations in all
-  PointMassSet<D> point_masses;  // every process holds them all
 };
 
 // `steps` global steps of `problem` with `overrides`, on one process (domain null) or decomposed.
@@ -84,16 +86,16 @@ Outcome<D> run(const std::string& problem, const std::vector<std::string>& overr
   }
   sim.initialise();
   Outcome<D> out;
-  for (int k = 0; k < steps; ++k) out.dts.push_back(sim.step());
+  for (int k = 0; k < steps; ++k) {
+    out.dts.push_back(sim.step());
+    out.particles.push_back(domain ? domain->gather(sim.particles) : sorted_by_id(sim.particles));
+    out.point_masses.push_back(sim.point_masses);
+  }
   out.redone = sim.timers.counts["ghost_reach_redone"];
-  out.point_masses = sim.point_masses;
   if (domain) {
     out.ghosts = domain->ghosts();
     out.owned = static_cast<long>(sim.particles.size());
     out.migrated = domain->migrated();
-    out.particles = domain->gather(sim.particles);
-  } else {
-    out.particles = sorted_by_id(sim.particles);
   }
   return out;
 }
@@ -107,11 +109,12 @@ struct Difference {
   double worst() const { return std::max({pos, vel, u, rho, h, dt, pm_pos, pm_vel}); }
 };
 
+// The largest differences over every particle after one step k.
 template <int D>
-Difference compare(const Outcome<D>& a, const Outcome<D>& b, double length, double speed) {
+Difference compare_step(const Outcome<D>& a, const Outcome<D>& b, std::size_t k, double length, double speed) {
   Difference d;
-  const auto& p = a.particles;
-  const auto& q = b.particles;
+  const auto& p = a.particles[k];
+  const auto& q = b.particles[k];
   if (p.size() != q.size() || !std::equal(p.id.begin(), p.id.end(), q.id.begin())) {
     d.same_ids = false;
     return d;
@@ -131,18 +134,17 @@ Difference compare(const Outcome<D>& a, const Outcome<D>& b, double length, doub
     m_p += p.mass[i];
     m_q += q.mass[i];
   }
-  for (std::size_t k = 0; k < a.dts.size() && k < b.dts.size(); ++k)
-    d.dt = std::max(d.dt, std::abs(a.dts[k] - b.dts[k]) / b.dts[k]);
+  d.dt = std::abs(a.dts[k] - b.dts[k]) / b.dts[k];
   double m_speed = 0.0;
   for (std::size_t i = 0; i < q.size(); ++i) m_speed += q.mass[i] * speed;
-  const auto& pa = a.point_masses;
-  const auto& pb = b.point_masses;
-  for (std::size_t k = 0; k < pa.size() && k < pb.size(); ++k) {
-    d.pm_pos = std::max(d.pm_pos, (pa.pos[k] - pb.pos[k]).norm() / length);
-    d.pm_vel = std::max(d.pm_vel, (pa.vel[k] - pb.vel[k]).norm() / speed);
-    mom_p += pa.mass[k] * pa.vel[k];
-    mom_q += pb.mass[k] * pb.vel[k];
-    m_speed += pb.mass[k] * speed;
+  const auto& pa = a.point_masses[k];
+  const auto& pb = b.point_masses[k];
+  for (std::size_t j = 0; j < pa.size() && j < pb.size(); ++j) {
+    d.pm_pos = std::max(d.pm_pos, (pa.pos[j] - pb.pos[j]).norm() / length);
+    d.pm_vel = std::max(d.pm_vel, (pa.vel[j] - pb.vel[j]).norm() / speed);
+    mom_p += pa.mass[j] * pa.vel[j];
+    mom_q += pb.mass[j] * pb.vel[j];
+    m_speed += pb.mass[j] * speed;
   }
   d.momentum = (mom_p - mom_q).norm() / m_speed;
   d.energy = std::abs(e_p - e_q) / std::abs(e_q);
@@ -150,9 +152,28 @@ Difference compare(const Outcome<D>& a, const Outcome<D>& b, double length, doub
   return d;
 }
 
+// The largest differences over every particle and every step (rank 0; the runs took as many steps).
+template <int D>
+Difference compare(const Outcome<D>& a, const Outcome<D>& b, double length, double speed) {
+  Difference d;
+  if (a.particles.size() != b.particles.size()) {
+    d.same_ids = false;
+    return d;
+  }
+  for (std::size_t k = 0; k < a.particles.size(); ++k) {
+    const Difference s = compare_step(a, b, k, length, speed);
+    d.same_ids = d.same_ids && s.same_ids;
+    for (auto [mine, theirs] : {std::pair{&d.pos, s.pos}, {&d.vel, s.vel}, {&d.u, s.u}, {&d.rho, s.rho}, {&d.h, s.h},
+                                {&d.dt, s.dt}, {&d.momentum, s.momentum}, {&d.energy, s.energy}, {&d.mass, s.mass},
+                                {&d.pm_pos, s.pm_pos}, {&d.pm_vel, s.pm_vel}})
+      *mine = std::max(*mine, theirs);
+  }
+  return d;
+}
+
 void print(const char* what, const Difference& d) {
   if (world_rank() != 0) return;
-  std::printf("%s on %d processes: max over particles of |dx|/L %.3g, |dv|/c %.3g, du/u %.3g, drho/rho %.3g, "
+  std::printf("%s on %d processes: max over particles and steps of |dx|/L %.3g, |dv|/c %.3g, du/u %.3g, drho/rho %.3g, "
               "dh/h %.3g, ddt/dt %.3g; totals: momentum %.3g, energy %.3g, mass %.3g\n",
               what, world_size(), d.pos, d.vel, d.u, d.rho, d.h, d.dt, d.momentum, d.energy, d.mass);
 }
@@ -166,8 +187,9 @@ constexpr double kSodLength = 1.0, kSodSpeed = 1.0;
 
 // The bound on any field's difference from the single-process run. Round-off only: with ghosts in
 // its tree a process sums each particle's neighbours in another order, and differences of 1e-16
-// grow with the steps: measured at most 6.5e-14 for Sod in 2D and 3D and the ring, 5.7e-13 for 1D
-// Sod (450 steps) and 1.1e-12 for the flyby (80 steps on 4 processes). 1e-10 leaves a factor of 90
+// grow with the steps: measured at most 6.5e-14 for Sod in 2D and 3D and the ring, 1.0e-12 for 1D
+// Sod (450 steps) and 1.1e-12 for the flyby (80 steps on 4 processes), the largest over every
+// particle after every step (compare). 1e-10 leaves a factor of 90
 // over the largest and is still 1e6 below what ghosts left stale through the density pass give
 // (StaleGhostsAreCaught: 4e-4 to 2e-2).
 constexpr double kRoundOff = 1e-10;
@@ -187,7 +209,7 @@ void expect_sod_agreement(const std::vector<std::string>& overrides, int steps) 
   const std::string what = std::to_string(D) + "D Sod";
   print(what.c_str(), d);
   std::printf("  particles %zu, ghosts %ld (%.1f%% of the owned), largest share %ld, migrated %ld\n",
-              serial.particles.size(), total_ghosts, 100.0 * total_ghosts / serial.particles.size(), largest_share,
+              serial.particles.back().size(), total_ghosts, 100.0 * total_ghosts / serial.particles.back().size(), largest_share,
               migrated);
   ASSERT_TRUE(d.same_ids) << "the gathered shares do not hold every particle exactly once";
   EXPECT_EQ(d.mass, 0.0);
@@ -200,7 +222,7 @@ void expect_sod_agreement(const std::vector<std::string>& overrides, int steps) 
   EXPECT_LE(d.momentum, kRoundOff);
   EXPECT_LE(d.energy, kRoundOff);
   // The cut holds equal counts to within one histogram bin's particles and the 5% recut threshold.
-  EXPECT_LE(static_cast<double>(largest_share), 1.06 * serial.particles.size() / world_size() + 20);
+  EXPECT_LE(static_cast<double>(largest_share), 1.06 * serial.particles.back().size() / world_size() + 20);
   // In 1D on two processes the cut lies in the left state, which the rarefaction only just reaches.
   if (world_size() > 1 && (D > 1 || world_size() > 2)) {
     EXPECT_GT(migrated, 0) << "the Sod flow should carry particles across the cuts";
@@ -225,10 +247,10 @@ void expect_disc_agreement(const std::string& problem, const std::vector<std::st
   if (world_rank() != 0) return;
   const Difference d = compare(parallel, serial, length, speed);
   print(("2D " + problem).c_str(), d);
-  std::printf("  point masses %zu: |dx|/L %.3g, |dv|/c %.3g; migrated %ld\n", parallel.point_masses.size(), d.pm_pos,
+  std::printf("  point masses %zu: |dx|/L %.3g, |dv|/c %.3g; migrated %ld\n", parallel.point_masses.back().size(), d.pm_pos,
               d.pm_vel, migrated);
   ASSERT_TRUE(d.same_ids);
-  ASSERT_EQ(parallel.point_masses.size(), serial.point_masses.size());
+  ASSERT_EQ(parallel.point_masses.back().size(), serial.point_masses.back().size());
   if (exact_alone && world_size() == 1) {
     EXPECT_EQ(d.worst(), 0.0);
   }
@@ -268,7 +290,7 @@ TEST(MpiAgreement, StartsFromOneProcessHoldingEverything) {
   print("2D Sod from one process holding everything", d);
   ASSERT_TRUE(d.same_ids);
   EXPECT_LE(d.worst(), kRoundOff);
-  EXPECT_LE(static_cast<double>(largest_share), 1.06 * serial.particles.size() / world_size() + 20);
+  EXPECT_LE(static_cast<double>(largest_share), 1.06 * serial.particles.back().size() / world_size() + 20);
 }
 
 // No room for h to grow: the first density pass in which an h grows must be redone with new ghosts,
