@@ -51,6 +51,7 @@ template <int D>
 class StepProbe : public StepModule<D> {
  public:
   const char* name() const override { return "step_probe"; }
+  bool observer() const override { return true; }
   void before_step(Simulation<D>& sim) override { dt_min = std::min(dt_min, sim.dt_next); }
   void save_state(std::map<std::string, double>& out) const override { out["step_probe.dt_min"] = dt_min; }
   void load_state(const std::map<std::string, double>& in) override {

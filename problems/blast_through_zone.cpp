@@ -64,6 +64,7 @@ class BlastProbe : public StepModule<D> {
   BlastProbe(reference::SedovSolution exact, Vec<D> centre, double radius, double dx, double rho0, double every)
       : exact_(exact), centre_(centre), radius_(radius), dx_(dx), rho0_(rho0), every_(every) {}
   const char* name() const override { return "blast_probe"; }
+  bool observer() const override { return true; }
   void before_step(Simulation<D>& sim) override {
     if (sim.time < next_) return;
     next_ = sim.time + every_;

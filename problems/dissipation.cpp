@@ -47,6 +47,7 @@ class DissipationProbe : public StepModule<D> {
  public:
   explicit DissipationProbe(bool wave) : wave_(wave) {}
   const char* name() const override { return "dissipation_probe"; }
+  bool observer() const override { return true; }
   // The wave's mode at every step is not in a snapshot: a resumed run could not fit its decay.
   bool restartable() const override { return false; }
   void before_step(Simulation<D>& sim) override {

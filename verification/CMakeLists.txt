@@ -61,6 +61,13 @@ target_link_libraries(aprsph_problems PUBLIC aprsph_verification)
 add_executable(aprsph runner/main.cpp)
 target_link_libraries(aprsph PRIVATE aprsph_problems aprsph_verification CLI11::CLI11)
 set_target_properties(aprsph PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# aprsph-mpi: the same command with MPI, whose `run` under mpiexec decomposes the run (main.cpp).
+if(APRSPH_WITH_MPI)
+  add_executable(aprsph-mpi runner/main.cpp)
+  target_compile_definitions(aprsph-mpi PRIVATE APRSPH_MPI_MAIN)
+  target_link_libraries(aprsph-mpi PRIVATE aprsph_problems aprsph_verification CLI11::CLI11 MPI::MPI_CXX)
+  set_target_properties(aprsph-mpi PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endif()
 
 if(APRSPH_BUILD_TESTS)
   file(GLOB verification_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)
@@ -82,6 +89,16 @@ if(APRSPH_BUILD_TESTS)
       set_tests_properties(mpi.np${np} PROPERTIES LABELS "mpi" PROCESSORS 2 ENVIRONMENT
         "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_btl_vader_single_copy_mechanism=none")
     endforeach()
+    # mpi.run: `aprsph-mpi run` under mpiexec on 2 and 4 processes writes the run `aprsph run`
+    # writes (snapshots, conservation rows, metrics), and restarts across process counts;
+    # mpi.run.defect: the same comparison sees ghosts left stale (ci/check_mpi_run.py).
+    add_test(NAME mpi.run
+      COMMAND ${APRSPH_PYTHON} ${PROJECT_SOURCE_DIR}/ci/check_mpi_run.py $<TARGET_FILE:aprsph> $<TARGET_FILE:aprsph-mpi>
+              ${MPIEXEC_EXECUTABLE} ${CMAKE_CURRENT_BINARY_DIR}/mpi_run)
+    add_test(NAME mpi.run.defect
+      COMMAND ${APRSPH_PYTHON} ${PROJECT_SOURCE_DIR}/ci/check_mpi_run.py $<TARGET_FILE:aprsph> $<TARGET_FILE:aprsph-mpi>
+              ${MPIEXEC_EXECUTABLE} ${CMAKE_CURRENT_BINARY_DIR}/mpi_run_defect --defect)
+    set_tests_properties(mpi.run mpi.run.defect PROPERTIES LABELS "mpi" PROCESSORS 2)
   endif()
 
   # verify.<problem>.<tier>: the catalogue as ctest tests, labelled by tier (ctest -L smoke is the CI gate);

@@ -77,6 +77,17 @@ struct Totals {
     both(pscale, o.pscale);
     both(lscale, o.lscale);
   }
+  // Every sum in a fixed order (the exchange of sums between processes).
+  template <class F>
+  void for_each_sum(F&& f) {
+    f(mass);
+    for (int k = 0; k < 3; ++k) f(px[k]);
+    for (int k = 0; k < 3; ++k) f(lx[k]);
+    f(kinetic);
+    f(thermal);
+    f(pscale);
+    f(lscale);
+  }
 };
 
 // The gas's sums in blocks of a fixed number of particles, whatever the thread count, each block's
@@ -126,6 +137,47 @@ Conserved conserved_totals(const ParticleSet<D>& p, const PointMassSet<D>& pm, c
   }
   Conserved c = t.value();
   if (!pm.empty()) c.potential = point_mass_potential_energy(p, pm, g);
+  return c;
+}
+
+// The totals of a particle set spread over processes, each holding its share of the gas and every
+// point mass (Domain<D>): each process's compensated sums (and its gas's potential energy in the
+// point masses' field) are exchanged with `gather_everywhere` (each process's vector concatenated
+// in rank order) and merged in rank order, so every process gets the same bits; the point masses
+// are added once. Across process counts the totals agree to the sums' round-off, not bit for bit.
+template <int D, class GatherEverywhere>
+Conserved conserved_totals_shared(const ParticleSet<D>& p, const PointMassSet<D>& pm, const GravityConfig& g,
+                                  GatherEverywhere&& gather_everywhere) {
+  detail::Totals<D> mine = detail::gas_totals(p);
+  CompensatedSum potential;
+  if (!pm.empty()) add_gas_potential_energy(p, pm, g, potential);
+  std::vector<double> flat;
+  mine.for_each_sum([&](CompensatedSum& s) { flat.insert(flat.end(), {s.s, s.c}); });
+  flat.insert(flat.end(), {potential.s, potential.c});
+  const std::vector<double> all = gather_everywhere(flat);
+  detail::Totals<D> t;
+  CompensatedSum e;
+  for (std::size_t at = 0; at + flat.size() <= all.size(); at += flat.size()) {
+    std::size_t k = at;
+    t.for_each_sum([&](CompensatedSum& s) {
+      s.add(all[k]);
+      s.add(all[k + 1]);
+      k += 2;
+    });
+    e.add(all[k]);
+    e.add(all[k + 1]);
+  }
+  for (std::size_t k = 0; k < pm.size(); ++k) {
+    t.add_body(pm.mass[k], pm.pos[k], pm.vel[k]);
+    if constexpr (D >= 2) {
+      for (int a = (D == 2 ? 2 : 0); a < 3; ++a) t.lx[a].add(pm.spin[k][a]);
+    }
+  }
+  Conserved c = t.value();
+  if (!pm.empty()) {
+    add_point_mass_pair_energy(pm, g, e);
+    c.potential = e.value();
+  }
   return c;
 }
 

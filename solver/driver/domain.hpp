@@ -42,6 +42,19 @@ class Domain {
   virtual double min_over_processes(double x) = 0;
   // Each entry summed over every process, the same bits on each (the gas's kicks on point masses).
   virtual void sum_over_processes(std::vector<double>& x) = 0;
+
+  // What a run loop over the processes needs beyond the step (verification/runner/run_loop.cpp).
+  // This process's rank among how many.
+  virtual int rank() const = 0;
+  virtual int size() const = 0;
+  // Keeps this process's share of a set that every process holds whole, the same particles in
+  // the same order (a scene every process set up, or a snapshot every process read).
+  virtual void take_share(ParticleSet<D>& p, const Box<D>& box) = 0;
+  // Every process's owned particles on rank 0, sorted by id; an empty set (with p's fields) on the
+  // others. `p` holds no ghosts.
+  virtual ParticleSet<D> gather(const ParticleSet<D>& p) const = 0;
+  // Every process's x (all of one length) concatenated in rank order, on every process.
+  virtual std::vector<double> gather_everywhere(const std::vector<double>& x) = 0;
 };
 
 }  // namespace aprsph

@@ -21,6 +21,22 @@ void Simulation<D>::timed(const char* stage, F&& f) {
   timers.seconds[stage] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+namespace {
+
+// What a domain over several processes does not support yet, refused by initialise and
+// prepare_restart with a one-line error.
+template <int D>
+void refuse_unsupported_domain(const Simulation<D>& sim) {
+  if (!sim.domain) return;
+  const char* unsupported = !sim.modules().empty()                   ? "step modules (APR, accretion, probes)"
+                            : sim.integrator.individual_timesteps    ? "individual timesteps"
+                            : sim.hydro.shear_viscosity != HydroConfig::ShearViscosity::none ? "a physical viscosity"
+                                                                     : nullptr;
+  if (unsupported) throw InputError(std::string("a run over several processes does not yet support ") + unsupported);
+}
+
+}  // namespace
+
 template <int D>
 std::vector<int> Simulation<D>::all_indices() const {
   std::vector<int> idx(particles.size());
@@ -52,8 +68,9 @@ void Simulation<D>::rebuild_tree() {
 
 template <int D>
 void Simulation<D>::prepare_restart() {
-  if (particles.size() == 0 && point_masses.empty()) throw InputError("the restart snapshot has no particles");
+  if (particles.size() == 0 && point_masses.empty() && !domain) throw InputError("the restart snapshot has no particles");
   validate_point_masses(point_masses, box);
+  refuse_unsupported_domain(*this);
   tree_.defect_open_own_h = defects.neighbour_opening;
   tree_.build(particles.pos, particles.h, box);
   moved_since_build_ = 0.0;
@@ -309,14 +326,7 @@ void Simulation<D>::initialise() {
   // Point masses alone (an N-body run) are allowed.
   if (particles.size() == 0 && point_masses.empty() && !domain) throw InputError("the simulation has no particles");
   validate_point_masses(point_masses, box);
-  if (domain) {
-    const char* unsupported = !modules_.empty()                           ? "step modules (APR, accretion)"
-                              : integrator.individual_timesteps           ? "individual timesteps"
-                              : hydro.shear_viscosity != HydroConfig::ShearViscosity::none ? "a physical viscosity"
-                                                                          : nullptr;
-    if (unsupported)
-      throw InputError(std::string("a run over several processes does not yet support ") + unsupported);
-  }
+  refuse_unsupported_domain(*this);
   refresh_derivatives();
 }
 

@@ -62,6 +62,9 @@ class StepModule {
   // False for a module whose state a snapshot cannot hold (a whole twin simulation): a run with
   // it cannot continue bit-identically from a snapshot, so resuming it is refused.
   virtual bool restartable() const { return true; }
+  // True for a module that only reads the state (a probe measuring during the run): a run over
+  // several processes runs it on rank 0, on every particle gathered there before each step.
+  virtual bool observer() const { return false; }
 };
 
 struct StepTimers {
@@ -107,6 +110,12 @@ class Simulation {
 
   void add_module(std::unique_ptr<StepModule<D>> m) { modules_.push_back(std::move(m)); }
   const std::vector<std::unique_ptr<StepModule<D>>>& modules() const { return modules_; }
+  // Hands every module over (a run over several processes keeps the observers apart).
+  std::vector<std::unique_ptr<StepModule<D>>> take_modules() {
+    std::vector<std::unique_ptr<StepModule<D>>> m = std::move(modules_);
+    modules_.clear();
+    return m;
+  }
 
   // Density, switch and forces at the initial state; sets dt_next. Call once before stepping
   // (a restart from a snapshot that stores acc, dudt and alpha skips it).

@@ -37,8 +37,8 @@ class MpiDomain final : public Domain<D> {
     next_factor_ = reach_factor_;
   }
 
-  int rank() const { return rank_; }
-  int size() const { return size_; }
+  int rank() const override { return rank_; }
+  int size() const override { return size_; }
   double imbalance_threshold = 0.05;
   // A density pass that fails with ghosts chosen this far (in kernel supports of h) fails alone.
   static constexpr double kMaxReach = 8.0;
@@ -56,7 +56,7 @@ class MpiDomain final : public Domain<D> {
   // Keeps this process's share of a scene that every process built whole (the same particles in
   // the same order everywhere, as a problem's setup makes them). Without it, such a scene would be
   // held P times over. A scene built in parts needs no call: the first exchange cuts the ranges.
-  void take_share(ParticleSet<D>& p, const Box<D>& box) {
+  void take_share(ParticleSet<D>& p, const Box<D>& box) override {
     Vec<D> lo = Vec<D>::Constant(INFINITY), hi = Vec<D>::Constant(-INFINITY);
     for (const auto& x : p.pos) {
       lo = lo.cwiseMin(x);
@@ -73,7 +73,8 @@ class MpiDomain final : public Domain<D> {
   }
 
   // Every process's owned particles on `root`, sorted by id (an empty set on the other processes).
-  ParticleSet<D> gather(const ParticleSet<D>& p, int root = 0) const {
+  ParticleSet<D> gather(const ParticleSet<D>& p) const override { return gather_on(p, 0); }
+  ParticleSet<D> gather_on(const ParticleSet<D>& p, int root) const {
     std::vector<int> all(p.size());
     std::iota(all.begin(), all.end(), 0);
     std::vector<char> mine;
@@ -87,8 +88,13 @@ class MpiDomain final : public Domain<D> {
       buf.resize(static_cast<std::size_t>(displs[size_ - 1] + counts[size_ - 1]));
     }
     MPI_Gatherv(mine.data(), my_bytes, MPI_BYTE, buf.data(), counts.data(), displs.data(), MPI_BYTE, root, comm_);
+    // The id allocator continues past every id any process has handed out.
+    std::uint64_t next = p.ids.next;
+    MPI_Reduce(rank_ == root ? MPI_IN_PLACE : &next, &next, 1, MPI_UINT64_T, MPI_MAX, root, comm_);
     ParticleSet<D> out = empty_like(p);
     if (rank_ != root) return out;
+    out.ids.next = next;
+    out.ids.stride = p.ids.stride;
     unpack_append(out, buf, nullptr);
     std::vector<std::size_t> order(out.size());
     std::iota(order.begin(), order.end(), std::size_t{0});
@@ -177,6 +183,13 @@ class MpiDomain final : public Domain<D> {
 
   void sum_over_processes(std::vector<double>& x) override {
     MPI_Allreduce(MPI_IN_PLACE, x.data(), static_cast<int>(x.size()), MPI_DOUBLE, MPI_SUM, comm_);
+  }
+
+  std::vector<double> gather_everywhere(const std::vector<double>& x) override {
+    std::vector<double> all(x.size() * static_cast<std::size_t>(size_));
+    MPI_Allgather(x.data(), static_cast<int>(x.size()), MPI_DOUBLE, all.data(), static_cast<int>(x.size()), MPI_DOUBLE,
+                  comm_);
+    return all;
   }
 
  private:

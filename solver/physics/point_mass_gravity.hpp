@@ -176,20 +176,32 @@ double point_mass_accelerations(PointMassSet<D>& pm, const GravityConfig& g, dou
 }
 
 // Gravitational potential energy of gas in the point masses' field plus that of the mobile point
-// masses among themselves (pairs of fixed ones are a constant and left out), summed in index order.
+// masses among themselves (pairs of fixed ones are a constant and left out), summed in index order:
+// the gas's terms, then the pairs' (add_point_mass_pair_energy), into one compensated sum.
 template <int D>
-double point_mass_potential_energy(const ParticleSet<D>& p, const PointMassSet<D>& pm, const GravityConfig& g) {
-  CompensatedSum e;
+void add_gas_potential_energy(const ParticleSet<D>& p, const PointMassSet<D>& pm, const GravityConfig& g,
+                              CompensatedSum& e) {
   for (std::size_t i = 0; i < p.size(); ++i)
     for (std::size_t k = 0; k < pm.size(); ++k)
       e.add(p.mass[i] * pm.mass[k] *
             softened_pull(g.softening, (p.pos[i] - pm.pos[k]).norm(), pm.softening[k]).phi);
+}
+
+template <int D>
+void add_point_mass_pair_energy(const PointMassSet<D>& pm, const GravityConfig& g, CompensatedSum& e) {
   for (std::size_t k = 0; k < pm.size(); ++k)
     for (std::size_t l = k + 1; l < pm.size(); ++l) {
       if (pm.fixed[k] && pm.fixed[l]) continue;
       const double eps = std::max(pm.softening[k], pm.softening[l]);
       e.add(pm.mass[k] * pm.mass[l] * softened_pull(g.softening, (pm.pos[k] - pm.pos[l]).norm(), eps).phi);
     }
+}
+
+template <int D>
+double point_mass_potential_energy(const ParticleSet<D>& p, const PointMassSet<D>& pm, const GravityConfig& g) {
+  CompensatedSum e;
+  add_gas_potential_energy(p, pm, g, e);
+  add_point_mass_pair_energy(pm, g, e);
   return e.value();
 }
 

@@ -147,6 +147,7 @@ class BlipProbe : public StepModule<D> {
         v_ref_(std::move(v_ref)),
         shell_width_(shell_width) {}
   const char* name() const override { return "blip_probe"; }
+  bool observer() const override { return true; }
   void before_step(Simulation<D>& sim) override {
     if (sim.step_count == 0) return;  // the initial densities predate any split
     sample(sim);

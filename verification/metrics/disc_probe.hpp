@@ -58,6 +58,7 @@ class DiscProbe : public StepModule<D> {
     nacc_.assign(spec_.torque_radii.size(), 0.0);
   }
   const char* name() const override { return "disc_probe"; }
+  bool observer() const override { return true; }
   void before_step(Simulation<D>& sim) override { sample(sim); }
 
   // The point masses' centre of mass (the origin without point masses): the disc's centre.

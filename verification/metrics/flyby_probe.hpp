@@ -101,6 +101,7 @@ class FlybyProbe : public StepModule<D> {
  public:
   explicit FlybyProbe(FlybyProbeSpec s) : spec_(s) {}
   const char* name() const override { return "flyby_probe"; }
+  bool observer() const override { return true; }
 
   void before_step(Simulation<D>& sim) override {
     const auto& pm = sim.point_masses;

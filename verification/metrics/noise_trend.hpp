@@ -22,6 +22,7 @@ class NoiseTrend : public StepModule<D> {
              long max_steps)
       : centre_(std::move(centre)), radii_(std::move(radii)), rho0_(rho0), c_(c), t_end_(t_end), max_steps_(max_steps) {}
   const char* name() const override { return "noise_trend"; }
+  bool observer() const override { return true; }
   void before_step(Simulation<D>& sim) override {
     if (sim.step_count == 0) return;
     double progress = t_end_ > 0 ? sim.time / t_end_ : 0.0;

@@ -1,9 +1,12 @@
 // The `aprsph` command: list, params, run, render, verify, compare and bench subcommands (git style), each with --help.
+// Built again with APRSPH_MPI_MAIN as `aprsph-mpi` (with MPI): the same command, whose `run`, started
+// by mpiexec, decomposes the run over the processes (MpiDomain); rank 0 alone prints and writes.
 #include <omp.h>
 
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
@@ -20,6 +23,12 @@
 #include "verification/runner/run_loop.hpp"
 #include "verification/runner/size_check.hpp"
 #include "verification/runner/verify.hpp"
+
+#ifdef APRSPH_MPI_MAIN
+#include <mpi.h>
+
+#include "solver/mpi/mpi_domain.hpp"
+#endif
 
 using namespace aprsph;
 using namespace aprsph::verification;
@@ -40,6 +49,27 @@ std::vector<std::string> split_list(const std::string& s) {
   }
   if (!cur.empty()) out.push_back(cur);
   return out;
+}
+
+// The processes a run is decomposed over: those mpiexec started (aprsph-mpi), or none.
+Decomposition process_decomposition() {
+  Decomposition d;
+#ifdef APRSPH_MPI_MAIN
+  MPI_Comm_rank(MPI_COMM_WORLD, &d.rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &d.size);
+  // TEST ONLY: APRSPH_TEST_STALE_GHOSTS=1 leaves ghosts stale through the density pass
+  // (MpiDomain::defect_stale_ghosts), the defect ci/check_mpi_run.py must see.
+  const char* stale = std::getenv("APRSPH_TEST_STALE_GHOSTS");
+  const bool defect = stale && std::string(stale) == "1";
+  const auto make = [defect](auto domain) {
+    domain->defect_stale_ghosts = defect;
+    return domain;
+  };
+  d.d1 = [make] { return make(std::make_shared<MpiDomain<1>>(MPI_COMM_WORLD)); };
+  d.d2 = [make] { return make(std::make_shared<MpiDomain<2>>(MPI_COMM_WORLD)); };
+  d.d3 = [make] { return make(std::make_shared<MpiDomain<3>>(MPI_COMM_WORLD)); };
+#endif
+  return d;
 }
 
 struct RunArgs {
@@ -120,8 +150,10 @@ int cmd_run(RunArgs a) {
   opt.label = a.problem;
   opt.restart_from = a.restart;
   if (!a.max_memory.empty()) opt.max_memory = parse_memory_size(a.max_memory);
+  opt.decomposition = process_decomposition();
   install_interrupt_handlers();
   const auto result = execute_run(problem, params, opt);
+  if (opt.decomposition.rank != 0) return result["status"] == "ok" ? 0 : 2;
   if (result["status"] == "interrupted") {
     std::fprintf(stderr, "stopped: %s (continue with: aprsph run %s --resume %s)\n",
                  result["error"].get<std::string>().c_str(), a.problem.c_str(), a.out.c_str());
@@ -136,6 +168,22 @@ int cmd_run(RunArgs a) {
   for (const auto& [k, v] : result["metrics"].items()) std::printf("  %-28s %.6g\n", k.c_str(), v.get<double>());
   std::printf("wrote %s/result.json\n", a.out.c_str());
   return 0;
+}
+
+// An exception ended the command: in aprsph-mpi, perhaps on this process alone.
+bool g_error_thrown = false;
+
+// Prints an error (in aprsph-mpi, on rank 0 alone: every process meets bad input alike) and
+// returns the exit status.
+int fail(const char* what, int status) {
+  g_error_thrown = true;
+#ifdef APRSPH_MPI_MAIN
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  if (rank != 0) return status;
+#endif
+  std::fprintf(stderr, "error: %s\n", what);
+  return status;
 }
 
 // CLI11 check: a readable regular file (a directory or a missing path is refused).
@@ -168,7 +216,8 @@ CLI::Validator problem_name() {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// The command's body; main() below wraps it (in aprsph-mpi, between MPI_Init and MPI_Finalize).
+int command(int argc, char** argv) {
   CLI::App app{"aprsph: compressible SPH with two-way adaptive particle refinement, and its verification harness"};
   // One line per error (before the subcommands, which copy it).
   app.failure_message([](const CLI::App*, const CLI::Error& e) { return "error: " + std::string(e.what()) + " (see --help)\n"; });
@@ -271,6 +320,12 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   if (threads > 0) omp_set_num_threads(threads);
+#ifdef APRSPH_MPI_MAIN
+  if (!*run && !*list && !*params_cmd) {
+    std::fprintf(stderr, "error: aprsph-mpi runs `run` (under mpiexec); use aprsph for the other subcommands\n");
+    return 2;
+  }
+#endif
   try {
     if (*list) {
       for (const auto& p : all_problems()) std::printf("%-18s %s\n", p.name.c_str(), p.summary.c_str());
@@ -325,11 +380,33 @@ int main(int argc, char** argv) {
     }
     if (*bench) return run_bench(bench_opt);
   } catch (const InputError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 2;
+    return fail(e.what(), 2);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 3;
+    return fail(e.what(), 3);
   }
   return 0;
 }
+
+#ifdef APRSPH_MPI_MAIN
+// Every process runs the command; rank 0 alone prints. A run that ends (ok, failed, interrupted)
+// ends on every process together; an error thrown ends every process through MPI_Abort, since
+// another process may be waiting in a collective call (bad input is met by every process alike,
+// and rank 0 names it).
+int main(int argc, char** argv) {
+  int provided = 0;
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+  int rank = 0, size = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  if (rank != 0 && !std::freopen("/dev/null", "w", stdout)) return 3;
+  const int status = command(argc, argv);
+  if (g_error_thrown && size > 1) {
+    std::fflush(nullptr);
+    MPI_Abort(MPI_COMM_WORLD, status);
+  }
+  MPI_Finalize();
+  return status;
+}
+#else
+int main(int argc, char** argv) { return command(argc, argv); }
+#endif

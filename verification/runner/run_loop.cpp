@@ -12,6 +12,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <memory>
+#include <optional>
 #include <sstream>
 
 #include "solver/core/error.hpp"
@@ -115,9 +117,55 @@ void clear_run_files(const fs::path& dir, bool snapshots) {
   }
 }
 
+// Over several processes (sim.domain) every function below that sums or counts over the gas takes
+// every process's share, and is called by every process together.
 template <int D>
 Conserved totals(const Simulation<D>& sim) {
-  return conserved_totals(sim.particles, sim.point_masses, sim.gravity);
+  if (!sim.domain) return conserved_totals(sim.particles, sim.point_masses, sim.gravity);
+  return conserved_totals_shared(sim.particles, sim.point_masses, sim.gravity,
+                                 [&](const std::vector<double>& x) { return sim.domain->gather_everywhere(x); });
+}
+
+template <int D>
+double sum_over_processes(const Simulation<D>& sim, double x) {
+  if (!sim.domain) return x;
+  std::vector<double> v{x};
+  sim.domain->sum_over_processes(v);
+  return v[0];
+}
+template <int D>
+double min_over_processes(const Simulation<D>& sim, double x) {
+  return sim.domain ? sim.domain->min_over_processes(x) : x;
+}
+template <int D>
+double gas_count(const Simulation<D>& sim) {
+  return sum_over_processes(sim, static_cast<double>(sim.particles.size()));
+}
+template <int D>
+bool on_root(const Simulation<D>& sim) {
+  return !sim.domain || sim.domain->rank() == 0;
+}
+
+// Every particle of a run over several processes gathered on rank 0 into `v`, beside what every
+// process holds (settings, point masses, time): what measurements, snapshots and the observing
+// modules (which `v` holds) read. Called by every process together; `v` is left alone elsewhere.
+template <int D>
+void gather_whole(const Simulation<D>& sim, Simulation<D>& v) {
+  ParticleSet<D> all = sim.domain->gather(sim.particles);
+  const double updates = sum_over_processes(sim, static_cast<double>(sim.particle_updates));
+  if (sim.domain->rank() != 0) return;
+  v.particles = std::move(all);
+  v.point_masses = sim.point_masses;
+  v.gravity = sim.gravity;
+  v.box = sim.box;
+  v.hydro = sim.hydro;
+  v.defects = sim.defects;
+  v.time = sim.time;
+  v.step_count = sim.step_count;
+  v.dt_next = sim.dt_next;
+  v.dt_max = sim.dt_max;
+  v.particle_updates = static_cast<long>(updates);
+  v.integrator = sim.integrator;
 }
 
 // A row of conservation.csv: gas and point masses together (epot is their gravitational energy,
@@ -133,14 +181,36 @@ double energy_sink(const Simulation<D>& sim) {
 const char* kConservationHeader = "time,n,mass,px,py,pz,lx,ly,lz,ekin,etherm,etot,epot,esink";
 
 template <int D>
-std::string conservation_row(const Simulation<D>& sim, const Conserved& c) {
+std::string conservation_row(const Simulation<D>& sim, const Conserved& c, double n_gas) {
   const double sink = energy_sink(sim);
   std::ostringstream os;
-  os << std::setprecision(17) << sim.time << ',' << sim.particles.size() << ',' << c.mass;
+  os << std::setprecision(17) << sim.time << ',' << static_cast<long>(n_gas) << ',' << c.mass;
   for (double v : c.momentum) os << ',' << v;
   for (double v : c.angular_momentum) os << ',' << v;
   os << ',' << c.kinetic << ',' << c.thermal << ',' << c.total_energy() << ',' << c.potential << ',' << sink;
   return os.str();
+}
+
+// The stability gates after a step (stability_gates.hpp). Over several processes every process
+// learns whether any failed and all stop together; one that failed alone names it on its stderr.
+template <int D>
+void check_gates(const Simulation<D>& sim, const RunOrigin& origin, const ParamSet& params) {
+  const double n_gas = gas_count(sim);
+  std::string failure;
+  try {
+    check_state(sim);
+    check_run(sim, origin, params, n_gas);
+  } catch (const StabilityError& e) {
+    failure = e.what();
+  }
+  if (!sim.domain) {
+    if (!failure.empty()) throw StabilityError(failure);
+    return;
+  }
+  if (!failure.empty() && sim.domain->rank() != 0)
+    std::fprintf(stderr, "process %d: %s\n", sim.domain->rank(), failure.c_str());
+  if (min_over_processes(sim, failure.empty() ? 1.0 : 0.0) > 0.0) return;
+  throw StabilityError(failure.empty() ? "a stability gate failed on another process (named on its stderr)" : failure);
 }
 
 // The solver's settings from the parameters, and the test-only defects (the box's wrap too).
@@ -156,15 +226,31 @@ void configure_solver(Simulation<D>& sim, const ParamSet& params, const RunOptio
 
 // Builds the scene (fresh) or reads it from the snapshot, with the modules' state (restart and
 // resume); returns the snapshot's metadata (empty for a fresh run).
+// Over several processes the modules that only observe are handed to `observers` (the run loop
+// runs them on rank 0 on the gathered particles); any other is refused.
 template <int D>
 SnapshotMeta start_simulation(const SceneFns<D>& fns, const ParamSet& params, const RunOptions& opt,
-                              Simulation<D>& sim) {
+                              Simulation<D>& sim, std::vector<std::unique_ptr<StepModule<D>>>* observers = nullptr) {
   configure_solver(sim, params, opt);
+  // Over several processes, each keeps its share of what all of them set up or read.
+  const auto share = [&] {
+    if (!opt.decomposition.active()) return;
+    for (auto& m : sim.take_modules()) {
+      if (!m->observer())
+        throw InputError(std::string("a run over several processes does not yet support the step module '") +
+                         m->name() + "' (APR, accretion and twin runs are not distributed yet)");
+      if (observers) observers->push_back(std::move(m));
+    }
+    sim.domain = opt.decomposition.make<D>();
+    sim.domain->take_share(sim.particles, sim.box);
+    if (sim.domain->rank() != 0) sim.particle_updates = 0;  // so their sum is the run's count
+  };
   if (opt.restart_from.empty()) {
     fns.setup(params, sim, true);
     for (const std::string& bad : {first_invalid_field(sim.particles, "initial conditions: gas", false),
                                    first_invalid_field(sim.point_masses, "initial conditions: point masses", false)})
       if (!bad.empty()) throw InputError(bad);
+    share();
     sim.initialise();
     return {};
   }
@@ -174,6 +260,7 @@ SnapshotMeta start_simulation(const SceneFns<D>& fns, const ParamSet& params, co
     throw InputError("this run keeps the step module '" + std::string(m) +
                      "', whose state snapshots do not hold: it cannot be resumed bit-identically");
   for (auto& m : sim.modules()) m->load_state(meta.module_state);
+  share();
   sim.prepare_restart();
   return meta;
 }
@@ -206,9 +293,10 @@ struct Drifts {
 template <int D>
 Drifts drifts(const Simulation<D>& sim, const RunOrigin& origin, const Conserved& c1) {
   const Conserved& c0 = origin.c0;
-  double p_scale = c0.momentum_scale;
+  double p_scale = sim.domain ? 0.0 : c0.momentum_scale;
   for (std::size_t i = 0; i < sim.particles.size(); ++i)
     p_scale += sim.particles.mass[i] * particle_sound_speed(sim.hydro.eos, sim.particles, i, sim.particles.u[i]);
+  if (sim.domain) p_scale = c0.momentum_scale + sum_over_processes(sim, p_scale);
   double dp = 0.0;
   for (int k = 0; k < 3; ++k) dp += (c1.momentum[k] - c0.momentum[k]) * (c1.momentum[k] - c0.momentum[k]);
   return {std::abs(c1.mass - c0.mass) / c0.mass, std::sqrt(dp) / p_scale,
@@ -234,6 +322,8 @@ void track_drift_max(const Simulation<D>& sim, const RunOrigin& origin, const Co
   double rho_min = INFINITY, u_min = INFINITY;
   for (std::size_t i = 0; i < p.size(); ++i)
     if (!p.fixed[i]) rho_min = std::min(rho_min, p.rho[i]), u_min = std::min(u_min, p.u[i]);
+  rho_min = min_over_processes(sim, rho_min);
+  u_min = min_over_processes(sim, u_min);
   if (!std::isfinite(rho_min)) return;
   for (const auto& [name, v] : {std::pair{"rho", rho_min}, std::pair{"u", u_min}}) {
     const std::string start = std::string(name) + "_min_start", ratio = std::string(name) + "_min_ratio";
@@ -248,7 +338,8 @@ template <int D>
 void add_run_metrics(const Simulation<D>& sim, const RunOrigin& origin, double wall, Metrics& metrics) {
   const Conserved c1 = totals(sim);
   const Drifts d = drifts(sim, origin, c1);
-  const double updates = static_cast<double>(sim.particle_updates - origin.updates0);
+  const double updates = sum_over_processes(sim, static_cast<double>(sim.particle_updates)) -
+                         static_cast<double>(origin.updates0);
   metrics["mass_drift"] = d.mass;
   metrics["momentum_drift"] = d.momentum;
   metrics["energy_drift"] = d.energy;
@@ -257,7 +348,7 @@ void add_run_metrics(const Simulation<D>& sim, const RunOrigin& origin, double w
   metrics["steps"] = static_cast<double>(sim.step_count - origin.steps0);
   metrics["particle_updates"] = updates;
   metrics["updates_per_second"] = wall > 0 ? updates / wall : 0.0;
-  metrics["n_particles"] = static_cast<double>(sim.particles.size());
+  metrics["n_particles"] = gas_count(sim);
 }
 
 template <int D>
@@ -267,42 +358,70 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
   const fs::path dir(opt.out_dir);
   Simulation<D> sim;
   RunRecord<D> rec;
-  const SnapshotMeta start = start_simulation(fns, params, opt, sim);
+  // Over several processes, `whole` holds every particle gathered on rank 0 when something needs
+  // them all, and the observing modules (probes), which it runs before each step.
+  Simulation<D> whole;
+  std::vector<std::unique_ptr<StepModule<D>>> observers;
+  const SnapshotMeta start = start_simulation(fns, params, opt, sim, &observers);
+  const bool observing = !observers.empty();  // the same on every process: each set up the same scene
+  for (auto& m : observers) whole.add_module(std::move(m));
+  // What the series, snapshots and measurements read: the run, or `whole` (rank 0).
+  const Simulation<D>& seen = sim.domain ? whole : sim;
   const bool resume = opt.resume;
-  clear_run_files(dir, opt.restart_from.empty());
+  // Over several processes rank 0 alone writes files, and the run's invariants (checked against
+  // each process's tree, which its ghosts leave after the step) are not checked yet.
+  const bool root = on_root(sim);
+  if (root) clear_run_files(dir, opt.restart_from.empty());
   rec.origin = resume ? RunOrigin::load(start.run_state)
-                      : RunOrigin{totals(sim), energy_sink(sim), sim.dt_next, static_cast<double>(sim.particles.size()),
-                                  sim.step_count, sim.particle_updates};
+                      : RunOrigin{totals(sim), energy_sink(sim), sim.dt_next, gas_count(sim), sim.step_count,
+                                  static_cast<long>(sum_over_processes(sim, static_cast<double>(sim.particle_updates)))};
   rec.meta.problem = problem.name;
   rec.meta.commit = build_commit();
   rec.meta.parameters = params.resolved_text();
-  TimeSeriesSet series(dir.string(), resume ? &start.run_state : nullptr);
-  series.open(kConservation, kConservationHeader);
-  open_module_series(sim, series);
-  InvariantMonitor<D> invariants(sim, invariant_settings_from(params));
-  rec.invariants = &invariants;
+  std::optional<TimeSeriesSet> series;
+  if (root) {
+    series.emplace(dir.string(), resume ? &start.run_state : nullptr);
+    series->open(kConservation, kConservationHeader);
+    open_module_series(seen, *series);
+  }
+  std::optional<InvariantMonitor<D>> invariants;
+  if (!sim.domain) invariants.emplace(sim, invariant_settings_from(params));
+  rec.invariants = invariants ? &*invariants : nullptr;
   if (resume) {
-    invariants.restore_state(sim, start.run_state, start.run_notes);
+    if (invariants) invariants->restore_state(sim, start.run_state, start.run_notes);
     rec.metrics = load_metrics(start.run_state);
     rec.next_snapshot = static_cast<int>(state_value(start.run_state, "next_snapshot"));
     rec.wall_before = state_value(start.run_state, "wall_seconds");
-    for (int k = 0; k < rec.next_snapshot; ++k)
-      if (fs::exists(dir / snapshot_name(k))) rec.snapshots.push_back(snapshot_name(k));
-    // Later snapshots (unreadable ones the resume passed over) are made again as the run gets there.
-    for (int k = rec.next_snapshot; fs::exists(dir / snapshot_name(k)); ++k) fs::remove(dir / snapshot_name(k));
+    if (root) {
+      for (int k = 0; k < rec.next_snapshot; ++k)
+        if (fs::exists(dir / snapshot_name(k))) rec.snapshots.push_back(snapshot_name(k));
+      // Later snapshots (unreadable ones the resume passed over) are made again as the run gets there.
+      for (int k = rec.next_snapshot; fs::exists(dir / snapshot_name(k)); ++k) fs::remove(dir / snapshot_name(k));
+    }
     log << "resumed from " << opt.restart_from << " at t = " << sim.time << ", step " << sim.step_count << "\n";
   } else {
-    invariants.after_step(sim, 0, false);
-    series[kConservation].append(conservation_row(sim, rec.origin.c0));
+    if (invariants) invariants->after_step(sim, 0, false);
+    const std::string row = conservation_row(sim, rec.origin.c0, rec.origin.n0);
+    if (series) (*series)[kConservation].append(row);
     track_drift_max(sim, rec.origin, rec.origin.c0, rec.metrics);
-    append_module_rows(sim, series);
+    if (series) append_module_rows(seen, *series);
   }
   const double cpu0 = process_cpu_seconds();
   const auto wall0 = std::chrono::steady_clock::now();
   const auto wall_now = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); };
+  // What looks at every particle: the run itself, or every process's share gathered on rank 0
+  // (null on the others). Called by every process together.
+  const auto whole_run = [&]() -> const Simulation<D>* {
+    if (!sim.domain) return &sim;
+    gather_whole(sim, whole);
+    return root ? &whole : nullptr;
+  };
+  const auto write_to = [&](const fs::path& file, const Measurement* m) {
+    if (const Simulation<D>* w = whole_run()) rec.write(*w, *series, file, m, wall_now());
+  };
   auto write_snap = [&](const Measurement* m) {
     const std::string name = snapshot_name(rec.next_snapshot++);
-    rec.write(sim, series, dir / name, m, wall_now());
+    write_to(dir / name, m);
     rec.snapshots.push_back(name);
   };
   if (opt.restart_from.empty()) write_snap(nullptr);
@@ -314,7 +433,7 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
   const long max_steps = params.integer("max_steps");
   const long cons_every = params.integer("conservation_every");
   const double t0 = sim.time;
-  Progress progress(opt.progress, problem.name + "/" + opt.label, t0, t_end, rec.origin.steps0, max_steps);
+  Progress progress(opt.progress && root, problem.name + "/" + opt.label, t0, t_end, rec.origin.steps0, max_steps);
   json rechecks = json::array();
   std::size_t next_measure = 0, next_snap = 0;
   while (next_measure < measure_times.size() && measure_times[next_measure] < t0) ++next_measure;
@@ -322,8 +441,10 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
   Measurement last;
   bool measured_any = false;
   auto do_measure = [&](int k) {
-    last = fns.measure(params, sim, k);
     measured_any = true;
+    const Simulation<D>* w = whole_run();
+    if (!w) return;
+    last = fns.measure(params, *w, k);
     for (const auto& [name, v] : last.metrics) rec.metrics[name] = v;
     rechecks = json::array();
     for (const auto& r : last.rechecks)
@@ -337,20 +458,23 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
     if (next_measure < measure_times.size()) stop = std::min(stop, measure_times[next_measure]);
     if (next_snap < snap_times.size()) stop = std::min(stop, snap_times[next_snap]);
     const double remaining = stop - sim.time;
+    // The observers see the state each step starts from, as the step's own modules would.
+    if (sim.domain && observing && whole_run())
+      for (const auto& m : whole.modules()) m->before_step(whole);
     // Avoid a sliver step just before a stop: stretch to it when within 1e-12 relative (of the
     // stop time itself: an absolute 1e-12 ended a run whose t_end is 2e-21 after its first step).
     sim.step(remaining);
     const double snap = sim.defects.time_snap_absolute ? 1e-12 * std::max(1.0, std::abs(stop)) : 1e-12 * std::abs(stop);
     if (std::abs(stop - sim.time) <= snap) sim.time = stop;
-    check_state(sim);
-    check_run(sim, rec.origin, params);
-    invariants.after_step(sim, sim.step_count - rec.origin.steps0, sim.time >= t_end);
+    check_gates(sim, rec.origin, params);
+    if (invariants) invariants->after_step(sim, sim.step_count - rec.origin.steps0, sim.time >= t_end);
     if ((sim.step_count - rec.origin.steps0) % cons_every == 0 || sim.time >= t_end) {
       const Conserved c = totals(sim);
-      series[kConservation].append(conservation_row(sim, c));
+      const std::string row = conservation_row(sim, c, gas_count(sim));
+      if (series) (*series)[kConservation].append(row);
       track_drift_max(sim, rec.origin, c, rec.metrics);
     }
-    append_module_rows(sim, series);
+    if (series) append_module_rows(seen, *series);
     while (next_measure < measure_times.size() && measure_times[next_measure] <= sim.time)
       do_measure(static_cast<int>(next_measure++));
     bool snap_now = false;
@@ -365,12 +489,13 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
       if (!snap_now) write_snap(nullptr);
       break;
     }
-    if (const int sig = pending_interrupt()) {
-      rec.write(sim, series, dir / kInterruptedSnapshot, nullptr, wall_now());
+    // Every process stops at the same step, when a signal reached any of them.
+    if (const int sig = static_cast<int>(-min_over_processes(sim, -static_cast<double>(pending_interrupt())))) {
+      write_to(dir / kInterruptedSnapshot, nullptr);
       throw Interrupted(sig, sim.time, sim.step_count, (dir / kInterruptedSnapshot).string());
     }
   }
-  invariants.after_step(sim, sim.step_count - rec.origin.steps0, true);
+  if (invariants) invariants->after_step(sim, sim.step_count - rec.origin.steps0, true);
   progress.finish(sim.time, sim.step_count);
   const double wall = rec.wall_before + wall_now();
   if (!measured_any) do_measure(static_cast<int>(measure_times.size()) - 1);
@@ -378,22 +503,25 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
   // CPU seconds of every thread: a cost that a loaded machine stretches far less than the wall
   // time; only for a run that had the process to itself and was not resumed (earlier attempts'
   // CPU time is not kept).
-  if (opt.sole_run && !resume) rec.metrics["cpu_seconds"] = process_cpu_seconds() - cpu0;
-  invariants.add_metrics(rec.metrics);
+  const double cpu = sum_over_processes(sim, process_cpu_seconds() - cpu0);
+  if (opt.sole_run && !resume) rec.metrics["cpu_seconds"] = cpu;
+  if (invariants) invariants->add_metrics(rec.metrics);
   json zones = json::array();
-  if (fns.zones)
-    for (const auto& z : fns.zones(params, sim)) zones.push_back({{"centre", z.centre}, {"radii", z.radii}});
+  if (fns.zones && root)
+    for (const auto& z : fns.zones(params, seen)) zones.push_back({{"centre", z.centre}, {"radii", z.radii}});
   // An interruption this run has now made up for leaves no snapshot behind.
-  fs::remove(dir / kInterruptedSnapshot);
-  result["n_particles"] = sim.particles.size();
+  if (root) fs::remove(dir / kInterruptedSnapshot);
+  result["n_particles"] = static_cast<std::size_t>(rec.metrics["n_particles"]);
   result["metrics"] = rec.metrics;
   result["snapshots"] = rec.snapshots;
   result["conservation"] = kConservation;
   result["zones"] = zones;
   result["recheck"] = rechecks;
   for (const char* name : {"apr_ledger", "accretion"})
-    result[name] = series.has(std::string(name) + ".csv") ? json(std::string(name) + ".csv") : json(nullptr);
-  result["invariants"] = invariants.to_json();
+    result[name] = series && series->has(std::string(name) + ".csv") ? json(std::string(name) + ".csv") : json(nullptr);
+  result["invariants"] = invariants ? invariants->to_json()
+                                    : json{{"checked", false}, {"why", "not yet checked in a run over several processes"}};
+  if (sim.domain) result["processes"] = sim.domain->size();
   log << "finished at t = " << sim.time << " after " << sim.step_count << " steps, " << wall << " s\n";
   for (const auto& [stage, s] : sim.timers.seconds) log << "  stage " << stage << ": " << s << " s\n";
   for (const auto& [what, c] : sim.timers.counts) log << "  count " << what << ": " << c << "\n";
@@ -478,11 +606,17 @@ json execute_run(const Problem& problem, ParamSet params, const RunOptions& opt)
   const SizeEstimate size = checked_size(problem, params, opt);
   const int dim = static_cast<int>(params.integer("dim"));
   const fs::path dir(opt.out_dir);
-  fs::create_directories(dir);
-  write_atomically(dir / "params.toml", params.to_toml());
-  std::ofstream log(dir / "log.txt", opt.resume ? std::ios::app : std::ios::trunc);
+  const bool root = opt.decomposition.rank == 0;  // over several processes rank 0 alone writes
+  std::ofstream log;
+  if (root) {
+    fs::create_directories(dir);
+    write_atomically(dir / "params.toml", params.to_toml());
+    log.open(dir / "log.txt", opt.resume ? std::ios::app : std::ios::trunc);
+  }
   log << "aprsph " << build_commit() << " problem " << problem.name << " label " << opt.label << " threads "
-      << omp_get_max_threads() << "\n";
+      << omp_get_max_threads();
+  if (opt.decomposition.active()) log << " processes " << opt.decomposition.size;
+  log << "\n";
   log << "estimated " << size.particles << " particles, " << format_bytes(size.bytes) << "\n";
   json result = {{"schema", "aprsph-result/1"},   {"problem", problem.name}, {"label", opt.label},
                  {"variant", opt.variant},        {"resolution", opt.resolution}, {"dim", dim},
@@ -506,7 +640,7 @@ json execute_run(const Problem& problem, ParamSet params, const RunOptions& opt)
     record_stop("interrupted", e.what());
     result["signal"] = e.signal;
   }
-  write_atomically(dir / "result.json", result.dump(1) + "\n");
+  if (root) write_atomically(dir / "result.json", result.dump(1) + "\n");
   return result;
 }
 

@@ -3,15 +3,38 @@
 // continue from a snapshot (restart, into a new directory) or in its own directory from its
 // newest snapshot (resume), and stops cleanly on SIGINT/SIGTERM with a last snapshot.
 #pragma once
+#include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 
 #include "solver/core/params.hpp"
+#include "solver/driver/domain.hpp"
 #include "solver/hydro/forces.hpp"
 #include "verification/problem.hpp"
 
 namespace aprsph::verification {
+
+// A run decomposed over several processes (`aprsph-mpi`): each process's share of the domain,
+// made once the dimension is known. Empty, the default: the run is this process's alone. Every
+// process sets up the scene (or reads the snapshot) whole and keeps its share; conserved totals
+// are summed over the processes; measurements and snapshots see every particle, gathered on rank
+// 0, which alone writes the run's files.
+struct Decomposition {
+  std::function<std::shared_ptr<Domain<1>>()> d1;
+  std::function<std::shared_ptr<Domain<2>>()> d2;
+  std::function<std::shared_ptr<Domain<3>>()> d3;
+  int rank = 0;
+  int size = 1;
+  bool active() const { return static_cast<bool>(d1); }
+  template <int D>
+  std::shared_ptr<Domain<D>> make() const {
+    if constexpr (D == 1) return d1();
+    else if constexpr (D == 2) return d2();
+    else return d3();
+  }
+};
 
 struct RunOptions {
   std::string out_dir;
@@ -29,6 +52,7 @@ struct RunOptions {
   bool sole_run = true;
   InjectedDefects defects;   // test-only hook
   std::string defect_name;   // its name, recorded in result.json ("injected_defect") so no clean verify reuses it
+  Decomposition decomposition;
 };
 
 // Full parameter set of a problem: common ones plus the problem's own.
@@ -70,7 +94,8 @@ struct Interrupted : std::runtime_error {
   int signal;
 };
 
-// Returns the run's result (also written to out_dir/result.json). A run that becomes unstable
+// Returns the run's result (also written to out_dir/result.json; over several processes, by rank 0,
+// whose result alone is complete). A run that becomes unstable
 // returns status "failed" with the message, an interrupted one "interrupted" (and "signal");
 // bad input, including a run too large for the memory limit, throws InputError before anything
 // is written.

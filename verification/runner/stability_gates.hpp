@@ -32,16 +32,18 @@ void check_state(const Simulation<D>& sim) {
                            std::to_string(sim.time));
 }
 
-// The gates on the run as a whole: timestep collapse and particle growth.
+// The gates on the run as a whole: timestep collapse and particle growth (`n_gas`, the gas particles
+// of every process; negative: this process's).
 template <int D>
-void check_run(const Simulation<D>& sim, const RunOrigin& origin, const ParamSet& params) {
+void check_run(const Simulation<D>& sim, const RunOrigin& origin, const ParamSet& params, double n_gas = -1.0) {
+  if (n_gas < 0.0) n_gas = static_cast<double>(sim.particles.size());
   const double collapse = params.real("dt_collapse_fraction");
   if (sim.dt_next < collapse * origin.dt_first)
     throw StabilityError("timestep collapse: dt = " + std::to_string(sim.dt_next) + " < " + std::to_string(collapse) +
                          " x initial dt at t = " + std::to_string(sim.time));
-  if (static_cast<double>(sim.particles.size()) > params.real("max_particle_growth") * origin.n0)
+  if (n_gas > params.real("max_particle_growth") * origin.n0)
     throw StabilityError("particle count grew from " + std::to_string(static_cast<long>(origin.n0)) + " to " +
-                         std::to_string(sim.particles.size()));
+                         std::to_string(static_cast<long>(n_gas)));
 }
 
 }  // namespace aprsph::verification
