@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "solver/core/error.hpp"
 #include "solver/driver/domain.hpp"
 #include "solver/mpi/all_reduce.hpp"
 #include "solver/mpi/morton.hpp"
@@ -56,7 +57,26 @@ class MpiDomain final : public Domain<D> {
   // Keeps this process's share of a scene that every process built whole (the same particles in
   // the same order everywhere, as a problem's setup makes them). Without it, such a scene would be
   // held P times over. A scene built in parts needs no call: the first exchange cuts the ranges.
+  // Throws InputError on every process when the processes hold different sets (counts, ids or
+  // positions differ), which would otherwise lose or duplicate particles.
   void take_share(ParticleSet<D>& p, const Box<D>& box) override {
+    // FNV-1a over the ids and the positions' bits: equal on every process for the same set.
+    std::uint64_t hash = 1469598103934665603ull;
+    const auto mix = [&](const void* data, std::size_t bytes) {
+      const auto* c = static_cast<const unsigned char*>(data);
+      for (std::size_t k = 0; k < bytes; ++k) hash = (hash ^ c[k]) * 1099511628211ull;
+    };
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      mix(&p.id[i], sizeof(p.id[i]));
+      mix(p.pos[i].data(), sizeof(double) * D);
+    }
+    const std::uint64_t mine[2] = {hash, static_cast<std::uint64_t>(p.size())};
+    std::uint64_t lo_set[2], hi_set[2];
+    MPI_Allreduce(mine, lo_set, 2, MPI_UINT64_T, MPI_MIN, comm_);
+    MPI_Allreduce(mine, hi_set, 2, MPI_UINT64_T, MPI_MAX, comm_);
+    if (lo_set[0] != hi_set[0] || lo_set[1] != hi_set[1])
+      throw InputError("take_share: the processes hold different particle sets (" + std::to_string(lo_set[1]) +
+                       " to " + std::to_string(hi_set[1]) + " particles); each must hold the whole scene alike");
     Vec<D> lo = Vec<D>::Constant(INFINITY), hi = Vec<D>::Constant(-INFINITY);
     for (const auto& x : p.pos) {
       lo = lo.cwiseMin(x);

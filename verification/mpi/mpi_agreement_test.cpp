@@ -293,6 +293,32 @@ TEST(MpiAgreement, StartsFromOneProcessHoldingEverything) {
   EXPECT_LE(static_cast<double>(largest_share), 1.06 * serial.particles.back().size() / world_size() + 20);
 }
 
+// take_share of sets that differ between processes (one particle fewer on the last process) is
+// refused on every process together, not split into shares that lose or duplicate particles.
+TEST(MpiAgreement, TakeShareRefusesSetsThatDiffer) {
+  const Problem& pr = find_problem("sod_shock");
+  ParamSet params = problem_params(pr);
+  params.set_override("dim=1");
+  Simulation<1> sim;
+  set_up_scene(pr, params, sim);
+  if (world_size() > 1 && world_rank() == world_size() - 1) {
+    std::vector<char> drop(sim.particles.size(), 0);
+    drop[7] = 1;
+    sim.particles.remove_if(drop);
+  }
+  MpiDomain<1> domain(MPI_COMM_WORLD);
+  if (world_size() == 1) {
+    EXPECT_NO_THROW(domain.take_share(sim.particles, sim.box));
+    return;
+  }
+  try {
+    domain.take_share(sim.particles, sim.box);
+    ADD_FAILURE() << "different sets were shared out";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("different particle sets"), std::string::npos) << e.what();
+  }
+}
+
 // No room for h to grow: the first density pass in which an h grows must be redone with new ghosts,
 // and the run must still match.
 TEST(MpiAgreement, GhostReachRedoneWhenHGrows) {
