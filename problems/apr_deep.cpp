@@ -162,11 +162,19 @@ APRSPH_PROBLEM(apr_deep) {
                            "asymmetric split gives 0.302";
   p.checks = {
       {"blip_max_d1_rest", "blip_max", "d1_rest", CheckKind::below, 0.125, 0.0, all, blip_rest, {asym}},
+      {"rho_dev_max_d1_rest", "rho_dev_max", "d1_rest", CheckKind::below, 0.125, 0.0, all,
+       "the worst particle anywhere, band or not, at every sample: measured 0.0938, in the band (beyond it "
+       "0.033), bound 1.33x; an asymmetric split raises the band to 0.222",
+       {asym}},
       {"blip_max_d2_rest", "blip_max", "d2_rest", CheckKind::below, 0.125, 0.0, all,
        "kept to fail: 2D, ten levels at rest, fails the 1D bound with 0.687 (v_noise 21% of c_s); shells 3 coarse "
        "spacings wide (d2_rest_wide, standard tier) still give 0.49",
        {}},
       {"blip_max_d1_mach2", "blip_max", "d1_mach2", CheckKind::below, 0.136, 0.0, all, blip_mach2, {asym}},
+      {"rho_dev_max_d1_mach2", "rho_dev_max", "d1_mach2", CheckKind::below, 0.136, 0.0, all,
+       "the worst particle anywhere at Mach 2: measured 0.1114, beyond the band (the band 0.1113), bound 1.22x; "
+       "an asymmetric split raises the band to 0.302",
+       {asym}},
       {"blip_max_d2_mach2", "blip_max", "d2_mach2", CheckKind::below, 0.136, 0.0, all,
        "kept to fail: 2D at Mach 2: 8.9, a particle at ten times the density", {}},
       {"blip_max_d2_rest_wide", "blip_max", "d2_rest_wide", CheckKind::below, 0.125, 0.0, {Tier::standard, Tier::full},

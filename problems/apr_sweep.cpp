@@ -125,6 +125,11 @@ APRSPH_PROBLEM(apr_sweep) {
        "(18.9% when the kd-tree pairs every candidate: non-siblings whose centre of mass fell a third of a "
        "spacing from another particle); bound 1.29x; an asymmetric split gives 10.8%",
        {tree, asym}},
+      {"rho_dev_max_d2_m2", "rho_dev_max", "d2_l1_m2", CheckKind::below, 0.041, 0.0, st,
+       "the same run's worst particle anywhere in the box at any sample, band or not: measured 3.15%, in "
+       "the band (beyond it 3.13%), bound 1.3x; an asymmetric split or the kd-tree alone raise the band "
+       "above it",
+       {tree, asym}},
       {"v_noise_d2_m2", "v_noise", "d2_l1_m2", CheckKind::below, 0.0060, 0.0, st,
        "2D Mach 2, peak rms speed / c_s: measured 0.44% with siblings merged first (1.96% with the kd-tree "
        "alone); bound 1.35x; an asymmetric split gives 1.61%",
@@ -133,9 +138,15 @@ APRSPH_PROBLEM(apr_sweep) {
        "2D Mach 0.1: measured 1.94% with siblings merged first (9.41% with the kd-tree alone); bound 1.34x; "
        "an asymmetric split gives 8.56%",
        {tree, asym}},
+      {"rho_dev_max_d2_m01", "rho_dev_max", "d2_l1_m01", CheckKind::below, 0.026, 0.0, st,
+       "worst particle anywhere: measured 1.98%, beyond the band (the band 1.94%), bound 1.31x",
+       {tree, asym}},
       {"blip_max_d3_m2", "blip_max", "d3_l1_m2", CheckKind::below, 0.018, 0.0, st,
        "3D Mach 2: measured 1.36% with siblings merged first (10.2% with the kd-tree alone); bound 1.32x; "
        "an asymmetric split gives 11.3%",
+       {tree, asym}},
+      {"rho_dev_max_d3_m2", "rho_dev_max", "d3_l1_m2", CheckKind::below, 0.018, 0.0, st,
+       "worst particle anywhere: measured 1.36%, in the band (beyond it 0.89%), bound 1.32x",
        {tree, asym}},
       {"v_noise_d3_m2", "v_noise", "d3_l1_m2", CheckKind::below, 0.0020, 0.0, st,
        "3D Mach 2, peak rms speed / c_s: measured 0.149% with siblings merged first (1.05% with the "
@@ -145,10 +156,16 @@ APRSPH_PROBLEM(apr_sweep) {
        "3D Mach 0.1: the issue's 1%; measured 0.71% with siblings merged first (6.54% with the kd-tree "
        "alone); an asymmetric split gives 9.49%",
        {tree, asym}},
+      {"rho_dev_max_d3_m01", "rho_dev_max", "d3_l1_m01", CheckKind::below, 0.010, 0.0, st,
+       "worst particle anywhere: measured 0.71%, in the band (beyond it 0.26%); the issue's 1%",
+       {tree, asym}},
       {"blip_max_d1_m01", "blip_max", "d1_l1_m01", CheckKind::below, 0.042, 0.0, st,
        "peak |drho/rho| within 2h of the moving boundary at Mach 0.1: measured 3.24% (3.10% with "
        "separation-only relaxation at limit 0.1, 8.38% with number-density h, 20.1% with mass-based h alone; "
        "regression gate 1.30x; the issue's 1% is not met); asymmetric split 16.3%",
+       {asym}},
+      {"rho_dev_max_d1_m01", "rho_dev_max", "d1_l1_m01", CheckKind::below, 0.042, 0.0, st,
+       "worst particle anywhere: measured 3.28%, in the band (beyond it 2.54%), bound 1.28x",
        {asym}},
   };
   return p;

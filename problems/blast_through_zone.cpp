@@ -12,8 +12,9 @@
 // blip: away from the shock front (|r - r_s| > max(0.2 r_s, 2 h)), where the flow is smooth, each
 // particle's density against the mean of its radius' shell over the particles farther than 2 h from
 // the boundary; the largest and rms deviation in the band within 2 h of the boundary, and the
-// largest anywhere else (the lattice's own anisotropy), at 200 times. Energy: the run's
-// drift (individual steps: not round-off, as sedov_blast) and the ledger of splits and merges.
+// largest anywhere else away from the front (the lattice's own anisotropy, and what APR leaves
+// beyond the band), at 200 times. Energy: the run's drift (individual steps: not round-off, as
+// sedov_blast) and the ledger of splits and merges.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -278,6 +279,22 @@ APRSPH_PROBLEM(blast_through_zone) {
        {nocond}},
       {"blip_max_d3_in", "blip_max", "d3_in_apr", CheckKind::below, 0.065, 0.0, all,
        "3D, the shock entering: measured 0.0494 (uniform 0.036), bound 1.3x; without the conductivity 0.176",
+       {nocond}},
+      // The worst particle beyond the band, away from the front (where shell means are no reference):
+      // what the band gates cannot see.
+      {"background_max_d2_out", "background_max", "d2_out_apr", CheckKind::below, 0.15, 0.0, all,
+       "largest |rho - shell mean| / rho0 beyond the band and away from the front, at 200 times: measured 0.117 "
+       "(uniform lattice 0.086), bound 1.29x; without the conductivity 0.381, the limiter not waking sleepers 1.43",
+       {nocond, nowake}},
+      {"background_max_d2_in", "background_max", "d2_in_apr", CheckKind::below, 0.18, 0.0, all,
+       "the shock entering the zone, beyond the band: measured 0.145, above the band's 0.104 (uniform lattice "
+       "0.086), bound 1.25x; without the conductivity 0.286, no wake-up 2.08",
+       {nocond, nowake}},
+      {"background_max_d3_out", "background_max", "d3_out_apr", CheckKind::below, 0.048, 0.0, all,
+       "3D, beyond the band: measured 0.0371, bound 1.29x; without the conductivity 0.0862",
+       {nocond}},
+      {"background_max_d3_in", "background_max", "d3_in_apr", CheckKind::below, 0.048, 0.0, all,
+       "3D, the shock entering, beyond the band: measured 0.0373, bound 1.29x; without the conductivity 0.128",
        {nocond}},
       {"shock_in_d2_in", "shock_error_in", "d2_in_apr", CheckKind::below, 0.04, 0.0, all,
        "shock radius from the shell-mean peak of the particles in the zone against r_s, largest from r_s = 0.12 on: "

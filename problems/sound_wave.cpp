@@ -256,6 +256,10 @@ Measurement measure(const ParamSet& ps, const Simulation<D>& sim, int k) {
     m.metrics["blip_max" + suffix] = std::max(b.blip_max, probe ? probe->peak.blip_max : 0.0);
     m.metrics["blip_max_now" + suffix] = b.blip_max;
     m.metrics["background_max" + suffix] = b.background_max;
+    // The worst particle anywhere, in the band or beyond it, at any step.
+    m.metrics["rho_dev_max" + suffix] =
+        std::max({b.blip_max, b.background_max, probe ? probe->peak.blip_max : 0.0,
+                  probe ? probe->peak.background_max : 0.0});
   }
   m.datasets["ReferenceDensity"] = ref_density;
   m.rechecks.push_back({"rho_l1_over_amp" + suffix, "mean_abs_diff", "Density", "ReferenceDensity", rho_bar * amp, true});
@@ -402,6 +406,10 @@ APRSPH_PROBLEM(sound_wave) {
        "box's value (1.16%) unchanged by the 1e-4 wave; 1.76% with separation-only relaxation, 6.56% with "
        "number-density h; the issue's 1% is not met in 1D; bound 1.3x as there; an asymmetric split gives "
        "16.2% (an asymmetric force, 1.70%, is too close to the bound to claim; momentum catches it)",
+       {"apr_asymmetric_split"}},
+      {"rho_dev_max_apr_1d_l1", "rho_dev_max", "d1_n64_apr_l1", CheckKind::below, 0.015, 0.0, st,
+       "the worst particle anywhere against the analytic wave, band or not, over every step: measured 1.16%, "
+       "in the band (beyond it 0.45%), bound 1.3x; an asymmetric split raises the band to 16.2%",
        {"apr_asymmetric_split"}},
       {"momentum_apr_1d_l1", "momentum_drift_max", "d1_n64_apr_l1", CheckKind::conservation_bound, 1e-14, 0.0, st,
        "splits keep each parent's momentum and the pair forces stay antisymmetric across levels: largest over "
