@@ -168,8 +168,8 @@ def compare_metrics(a_dir, b_dir):
     ra, rb = (json.loads((d / "result.json").read_text()) for d in (a_dir, b_dir))
     if ra["status"] != "ok" or rb["status"] != "ok":
         raise Mismatch(f"{b_dir.name}: status {ra['status']} / {rb['status']}: {rb.get('error')}")
-    ma = {k: v for k, v in ra["metrics"].items() if k not in TIMING_METRICS and not k.startswith("invariant_")}
-    mb = {k: v for k, v in rb["metrics"].items() if k not in TIMING_METRICS and not k.startswith("invariant_")}
+    ma = {k: v for k, v in ra["metrics"].items() if k not in TIMING_METRICS}
+    mb = {k: v for k, v in rb["metrics"].items() if k not in TIMING_METRICS}
     if sorted(ma) != sorted(mb):
         raise Mismatch(f"{b_dir.name}: metrics {sorted(set(ma) ^ set(mb))} on one side only")
     worst = 0.0

@@ -64,8 +64,7 @@ InvariantMonitor<D>::InvariantMonitor(Simulation<D>& sim, const InvariantSetting
 
 template <int D>
 void InvariantMonitor<D>::after_step(const Simulation<D>& sim, long steps, bool last) {
-  if (settings_.every <= 0 || steps == last_checked_) return;
-  if (steps % settings_.every != 0 && !last) return;
+  if (!due(steps, last)) return;
   last_checked_ = steps;
   check_now(sim, steps);
 }

@@ -38,6 +38,12 @@ class InvariantMonitor {
 
   // Called after every step (and once before the first, `steps` = 0): checks when due or `last`.
   void after_step(const Simulation<D>& sim, long steps, bool last);
+  // Whether after_step(steps, last) checks now. Over several processes the run loop gathers the
+  // particles for a check that is due; the processes that do not check mark the step passed.
+  bool due(long steps, bool last) const {
+    return settings_.every > 0 && steps != last_checked_ && (steps % settings_.every == 0 || last);
+  }
+  void passed(long steps) { last_checked_ = steps; }
 
   // {"every", "sample", per invariant {"checked", "violations", "first"}} and the metrics
   // invariant_checked_<name>, invariant_violations_<name> and invariant_violations (their total).

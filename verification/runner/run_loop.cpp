@@ -368,8 +368,7 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
   // What the series, snapshots and measurements read: the run, or `whole` (rank 0).
   const Simulation<D>& seen = sim.domain ? whole : sim;
   const bool resume = opt.resume;
-  // Over several processes rank 0 alone writes files, and the run's invariants (checked against
-  // each process's tree, which its ghosts leave after the step) are not checked yet.
+  // Over several processes rank 0 alone writes files.
   const bool root = on_root(sim);
   if (root) clear_run_files(dir, opt.restart_from.empty());
   rec.origin = resume ? RunOrigin::load(start.run_state)
@@ -384,11 +383,29 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
     series->open(kConservation, kConservationHeader);
     open_module_series(seen, *series);
   }
-  std::optional<InvariantMonitor<D>> invariants;
-  if (!sim.domain) invariants.emplace(sim, invariant_settings_from(params));
-  rec.invariants = invariants ? &*invariants : nullptr;
+  // What looks at every particle: the run itself, or every process's share gathered on rank 0
+  // (null on the others). Called by every process together.
+  const auto whole_run = [&]() -> const Simulation<D>* {
+    if (!sim.domain) return &sim;
+    gather_whole(sim, whole);
+    return root ? &whole : nullptr;
+  };
+  // The run-time invariants; over several processes checked on rank 0 on the gathered particles,
+  // with a tree built over them there (the h-rho relation and kernel sums against every particle,
+  // ids unique over every process, masses), when due.
+  if (sim.domain) whole_run();
+  Simulation<D>& checked = sim.domain ? whole : sim;
+  InvariantMonitor<D> invariants(checked, invariant_settings_from(params));
+  rec.invariants = &invariants;
+  const auto check_invariants = [&](long steps, bool last) {
+    if (!sim.domain) return invariants.after_step(sim, steps, last);
+    if (!invariants.due(steps, last)) return;
+    if (!whole_run()) return invariants.passed(steps);
+    whole.prepare_restart();
+    invariants.after_step(whole, steps, last);
+  };
   if (resume) {
-    if (invariants) invariants->restore_state(sim, start.run_state, start.run_notes);
+    invariants.restore_state(checked, start.run_state, start.run_notes);
     rec.metrics = load_metrics(start.run_state);
     rec.next_snapshot = static_cast<int>(state_value(start.run_state, "next_snapshot"));
     rec.wall_before = state_value(start.run_state, "wall_seconds");
@@ -400,7 +417,7 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
     }
     log << "resumed from " << opt.restart_from << " at t = " << sim.time << ", step " << sim.step_count << "\n";
   } else {
-    if (invariants) invariants->after_step(sim, 0, false);
+    check_invariants(0, false);
     const std::string row = conservation_row(sim, rec.origin.c0, rec.origin.n0);
     if (series) (*series)[kConservation].append(row);
     track_drift_max(sim, rec.origin, rec.origin.c0, rec.metrics);
@@ -409,13 +426,6 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
   const double cpu0 = process_cpu_seconds();
   const auto wall0 = std::chrono::steady_clock::now();
   const auto wall_now = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); };
-  // What looks at every particle: the run itself, or every process's share gathered on rank 0
-  // (null on the others). Called by every process together.
-  const auto whole_run = [&]() -> const Simulation<D>* {
-    if (!sim.domain) return &sim;
-    gather_whole(sim, whole);
-    return root ? &whole : nullptr;
-  };
   const auto write_to = [&](const fs::path& file, const Measurement* m) {
     if (const Simulation<D>* w = whole_run()) rec.write(*w, *series, file, m, wall_now());
   };
@@ -467,7 +477,7 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
     const double snap = sim.defects.time_snap_absolute ? 1e-12 * std::max(1.0, std::abs(stop)) : 1e-12 * std::abs(stop);
     if (std::abs(stop - sim.time) <= snap) sim.time = stop;
     check_gates(sim, rec.origin, params);
-    if (invariants) invariants->after_step(sim, sim.step_count - rec.origin.steps0, sim.time >= t_end);
+    check_invariants(sim.step_count - rec.origin.steps0, sim.time >= t_end);
     if ((sim.step_count - rec.origin.steps0) % cons_every == 0 || sim.time >= t_end) {
       const Conserved c = totals(sim);
       const std::string row = conservation_row(sim, c, gas_count(sim));
@@ -495,7 +505,7 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
       throw Interrupted(sig, sim.time, sim.step_count, (dir / kInterruptedSnapshot).string());
     }
   }
-  if (invariants) invariants->after_step(sim, sim.step_count - rec.origin.steps0, true);
+  check_invariants(sim.step_count - rec.origin.steps0, true);
   progress.finish(sim.time, sim.step_count);
   const double wall = rec.wall_before + wall_now();
   if (!measured_any) do_measure(static_cast<int>(measure_times.size()) - 1);
@@ -505,7 +515,7 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
   // CPU time is not kept).
   const double cpu = sum_over_processes(sim, process_cpu_seconds() - cpu0);
   if (opt.sole_run && !resume) rec.metrics["cpu_seconds"] = cpu;
-  if (invariants) invariants->add_metrics(rec.metrics);
+  invariants.add_metrics(rec.metrics);
   json zones = json::array();
   if (fns.zones && root)
     for (const auto& z : fns.zones(params, seen)) zones.push_back({{"centre", z.centre}, {"radii", z.radii}});
@@ -519,8 +529,7 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
   result["recheck"] = rechecks;
   for (const char* name : {"apr_ledger", "accretion"})
     result[name] = series && series->has(std::string(name) + ".csv") ? json(std::string(name) + ".csv") : json(nullptr);
-  result["invariants"] = invariants ? invariants->to_json()
-                                    : json{{"checked", false}, {"why", "not yet checked in a run over several processes"}};
+  result["invariants"] = invariants.to_json();
   if (sim.domain) result["processes"] = sim.domain->size();
   log << "finished at t = " << sim.time << " after " << sim.step_count << " steps, " << wall << " s\n";
   for (const auto& [stage, s] : sim.timers.seconds) log << "  stage " << stage << ": " << s << " s\n";
