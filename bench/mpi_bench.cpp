@@ -86,6 +86,10 @@ int main(int argc, char** argv) {
       else if (arg == "--json") json_path = value;
       else throw std::invalid_argument("unknown option " + arg);
     }
+    for (long n : lattices)
+      if (n < 2 || n > 1000) throw std::invalid_argument("--lattice sizes must be in [2, 1000]");
+    for (long nx : nxs)
+      if (nx < 8 || nx > 1048576) throw std::invalid_argument("--nx must be in [8, 1048576] (sod_shock's nx)");
   } catch (const std::exception& e) {
     if (rank == 0) std::fprintf(stderr, "aprsph-bench-mpi: %s\n", e.what());
     MPI_Finalize();

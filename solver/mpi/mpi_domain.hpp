@@ -147,17 +147,21 @@ class MpiDomain final : public Domain<D> {
     for (int& i : ghost_slots_) i = static_cast<int>(inv[static_cast<std::size_t>(i)]);
   }
 
+  // Only the fields the density pass, the switch and the velocity gradient write between the
+  // exchange and the force pass travel (refreshed()); the ghosts arrived with the rest. The
+  // agreement tests fail if one the force pass reads is missing (stale ghosts: 4e-4 to 2e-2).
   void refresh_ghosts(ParticleSet<D>& p) override {
     if (defect_stale_ghosts) return;
     std::vector<std::vector<char>> out(size_);
-    for (int r = 0; r < size_; ++r) pack(p, send_[r], nullptr, out[r]);
+    for (int r = 0; r < size_; ++r) pack(p, send_[r], nullptr, out[r], refreshed);
     std::vector<char> in = all_to_all(out);
-    const std::size_t per = particle_bytes(p, false);
+    const std::size_t per = particle_bytes(p, false, refreshed);
     if (in.size() != per * ghost_slots_.size()) throw std::logic_error("MpiDomain: ghost refresh size mismatch");
     const char* src = in.data();
     for (int slot : ghost_slots_) {
       const std::size_t i = static_cast<std::size_t>(slot);
-      p.for_each_field([&](const FieldInfo&, auto& v) {
+      p.for_each_field([&](const FieldInfo& f, auto& v) {
+        if (!refreshed(f)) return;
         std::memcpy(static_cast<void*>(&v[i]), src, sizeof(v[i]));
         src += sizeof(v[i]);
       });
@@ -295,18 +299,31 @@ class MpiDomain final : public Domain<D> {
     return static_cast<int>(std::upper_bound(cut_.begin(), cut_.end(), b) - cut_.begin()) - 1;
   }
 
-  static std::size_t particle_bytes(const ParticleSet<D>& p, bool with_carried) {
+  static bool every_field(const FieldInfo&) { return true; }
+  // What the density pass (h, rho, omega, psi, div v), the switch (alpha) and the physical
+  // viscosity's velocity gradient (dvdx) write; the force pass reads them of its neighbours.
+  static bool refreshed(const FieldInfo& f) {
+    for (const char* name : {"h", "rho", "omega", "psi", "divv", "alpha", "dvdx"})
+      if (f.name == name) return true;
+    return false;
+  }
+  using FieldFilter = bool (*)(const FieldInfo&);
+
+  static std::size_t particle_bytes(const ParticleSet<D>& p, bool with_carried, FieldFilter keep = every_field) {
     std::size_t n = with_carried ? sizeof(double) : 0;
-    p.for_each_field([&](const FieldInfo&, const auto& v) { n += sizeof(typename std::decay_t<decltype(v)>::value_type); });
+    p.for_each_field([&](const FieldInfo& f, const auto& v) {
+      if (keep(f)) n += sizeof(typename std::decay_t<decltype(v)>::value_type);
+    });
     return n;
   }
 
   static void pack(const ParticleSet<D>& p, const std::vector<int>& which, const std::vector<double>* carried,
-                   std::vector<char>& buf) {
-    buf.resize(which.size() * particle_bytes(p, carried != nullptr));
+                   std::vector<char>& buf, FieldFilter keep = every_field) {
+    buf.resize(which.size() * particle_bytes(p, carried != nullptr, keep));
     char* dst = buf.data();
     for (int i : which) {
-      p.for_each_field([&](const FieldInfo&, const auto& v) {
+      p.for_each_field([&](const FieldInfo& f, const auto& v) {
+        if (!keep(f)) return;
         std::memcpy(dst, static_cast<const void*>(&v[static_cast<std::size_t>(i)]), sizeof(v[0]));
         dst += sizeof(v[0]);
       });
