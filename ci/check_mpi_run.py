@@ -5,22 +5,26 @@ restarts from a snapshot on another process count (one written by one process co
 one written by 2 continued on one) and ends where the uninterrupted run ends.
 
 Bounds. Bits do not agree: a process's tree holds its ghosts, so neighbour sums run in another
-order. Two things then set the difference of a field: round-off, which the MPI agreement tests
-(verification/mpi) bound by 1e-10 (largest measured over 450 steps: 1.1e-12), and the h-rho
-iteration, which stops within h_tolerance of its root, and which round-off can stop an iteration
-apart (galilean_invariance measures the same between frames): h then differs by up to about
-2 h_tolerance and rho by dim times that (the 2D sound wave at its default 1e-10: rho 4.0e-10,
-measured). The cases run at h_tolerance 1e-14, so that round-off alone is left (largest field
-difference measured 5.7e-12; 4e-11 at 1e-12, where the stopping still shows), and a field's bound
-is 1e-10 of its scale: its largest magnitude (at least 1 for the viscosity's alpha, a coefficient of order one), or
-u^0.5 (the sound speed's) for velocities, and for the rates the
-SPH scale of the terms they sum, u/h for the acceleration, u^1.5/h for du/dt, u^0.5/h for div v
-(a sound wave's velocities are 1e-4 of the sound speed, and its acceleration the small remainder
-of pressure terms a hundred thousand times larger). A decomposition that lost or staled
-a neighbour gives 4e-4 to 2e-2. Conserved totals: the same bound of their scale (momentum against
-sqrt(2 M E), energies against the largest energy). Metrics: 1e-7 relative (a sound wave's phase
-error is a fit's small remainder: 1.7e-6 apart at h_tolerance 1e-10), or 1e-11 absolute for those
-at round-off (a drift of 1e-16 against 3e-17); counts (steps, particles, updates) exactly.
+order. Two things then set the difference of a field. One is round-off, which the MPI agreement
+tests (verification/mpi) bound by 1e-10 (largest measured over 450 steps: 1.1e-12). The other is
+the h-rho iteration, which stops within h_tolerance of its root, and which round-off can stop an
+iteration apart (galilean_invariance measures the same between frames): h then differs by up to
+about 2 h_tolerance and rho by dim times that (the 2D sound wave at its default 1e-10: rho
+4.0e-10, measured). The cases run at h_tolerance 1e-14, so that round-off alone is left (largest
+field difference measured 5.7e-12; 4e-11 at 1e-12, where the stopping still shows).
+
+- Fields: 1e-10 of their scale. The scale is the largest magnitude (at least 1 for the
+  viscosity's alpha, a coefficient of order one), u^0.5 (the sound speed's) for velocities, and
+  for the rates the SPH scale of the terms they sum: u/h for the acceleration, u^1.5/h for du/dt,
+  u^0.5/h for div v. A sound wave's velocities are 1e-4 of the sound speed, and its acceleration
+  is the small remainder of pressure terms a hundred thousand times larger. A decomposition that
+  lost or staled a neighbour gives 4e-4 to 2e-2.
+- Conserved totals: 1e-10 of their scale (momentum against sqrt(2 M E), energies against the
+  largest energy).
+- Metrics: 1e-6 relative, or 1e-11 absolute for those at round-off (a drift of 1e-16 against
+  3e-17). The wave's metrics divide by its 1e-4 amplitude or are a fit's small remainder: its
+  phase error was 1.7e-6 apart at h_tolerance 1e-10, 3.3e-8 at 1e-14. Counts (steps, particles,
+  updates) exactly.
 
 With --defect, aprsph-mpi runs with ghosts left stale through the density pass
 (APRSPH_TEST_STALE_GHOSTS=1), and every case must fail the comparison.
@@ -41,7 +45,7 @@ FIELD_TOL, METRIC_REL, METRIC_ABS = 1e-10, 1e-6, 1e-11
 EXACT_METRICS = {"steps", "n_particles", "particle_updates", "mass_drift", "mass_drift_max"}
 TIMING_METRICS = {"wall_seconds", "cpu_seconds", "updates_per_second"}
 
-# (name, problem, settings): each a few seconds on one process, at h_tolerance 1e-12 (see above).
+# (name, problem, settings): each a few seconds on one process, at h_tolerance 1e-14 (see above).
 COMMON = ["h_tolerance=1e-14"]
 CASES = [
     ("sod_1d", "sod_shock", ["dim=1", "n_snapshots=2"]),
