@@ -23,8 +23,8 @@ field difference measured 5.7e-12; 4e-11 at 1e-12, where the stopping still show
   largest energy).
 - Metrics: 1e-6 relative, or 1e-11 absolute for those at round-off (a drift of 1e-16 against
   3e-17). The wave's metrics divide by its 1e-4 amplitude or are a fit's small remainder: its
-  phase error was 1.7e-6 apart at h_tolerance 1e-10, 3.3e-8 at 1e-14. Counts (steps, particles,
-  updates) exactly.
+  phase error was 1.7e-6 apart at h_tolerance 1e-10; at 1e-14 its metrics are 3.3e-8 apart at
+  most. Counts (steps, particles, updates) exactly.
 
 With --defect, aprsph-mpi runs with ghosts left stale through the density pass
 (APRSPH_TEST_STALE_GHOSTS=1), and every case must fail the comparison.
