@@ -318,7 +318,13 @@ int command(int argc, char** argv) {
                   "beside Phantom's quoted figures (a few minutes)");
   bench->add_option("--threads", threads, "OpenMP threads")->check(thread_range);
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and bad options: printed once (in aprsph-mpi, by rank 0 alone).
+    if (process_decomposition().rank != 0) return e.get_exit_code();
+    return app.exit(e);
+  }
   if (threads > 0) omp_set_num_threads(threads);
 #ifdef APRSPH_MPI_MAIN
   if (!*run && !*list && !*params_cmd) {
