@@ -1,8 +1,9 @@
 """`aprsph-mpi run` under mpiexec against `aprsph run`: the same problem on 1 process (aprsph), on
 2 and 4 processes (aprsph-mpi) writes the same run: every snapshot's particles (matched by id),
-every row of conservation.csv and every metric of result.json agree to round-off; and a run
-restarts from a snapshot on another process count (one written by one process continued on 4,
-one written by 2 continued on one) and ends where the uninterrupted run ends.
+every row of conservation.csv (and of accretion.csv) and every metric of result.json agree to
+round-off; and a run restarts from a snapshot on another process count (one written by one
+process continued on 4, one written by 2 continued on one) and ends where the uninterrupted run
+ends.
 
 Bounds. Bits do not agree: a process's tree holds its ghosts, so neighbour sums run in another
 order. Two things then set the difference of a field. One is round-off, which the MPI agreement
@@ -55,6 +56,10 @@ CASES = [
     # accretion and individual timesteps a run over several processes does not support yet.
     ("keplerian_ring_2d", "keplerian_ring", ["dim=2", "t_end=0.5", "n_snapshots=1", "star.r_acc=0", "star.r_acc_inner=0",
                                              "individual_timesteps=false"]),
+    # A viscous ring spreading about a live star whose accretion radius cuts into it: the physical
+    # viscosity's velocity gradients of the ghosts, and accretion events on every process.
+    ("spreading_ring_2d", "spreading_ring", ["dim=2", "ring.n=2000", "t_end=0.3", "n_snapshots=1", "star.fixed=false",
+                                             "star.r_acc=0.95", "star.r_acc_inner=0.9"]),
 ]
 
 
@@ -168,6 +173,26 @@ def compare_conservation(a_dir, b_dir, tol):
     return worst
 
 
+def compare_other_series(a_dir, b_dir, tol):
+    """Every other series file (accretion.csv): the same rows, each column within tol of its largest value."""
+    worst = 0.0
+    for path in sorted(a_dir.glob("*.csv")):
+        if path.name == "conservation.csv":
+            continue
+        if not (b_dir / path.name).exists():
+            raise Mismatch(f"{b_dir.name}: no {path.name}")
+        a, b = read_rows(path), read_rows(b_dir / path.name)
+        for k in a:
+            if len(a[k]) != len(b[k]):
+                raise Mismatch(f"{b_dir.name}/{path.name}: {len(b[k])} rows against {len(a[k])}")
+            scale = float(np.max(np.abs(a[k]))) if len(a[k]) else 0.0
+            rel = float(np.max(np.abs(a[k] - b[k]))) / scale if scale > 0 else 0.0
+            if not rel <= tol:
+                raise Mismatch(f"{b_dir.name}/{path.name}: column {k} differs by {rel:.3g} of its largest value")
+            worst = max(worst, rel)
+    return worst
+
+
 def compare_metrics(a_dir, b_dir):
     ra, rb = (json.loads((d / "result.json").read_text()) for d in (a_dir, b_dir))
     if ra["status"] != "ok" or rb["status"] != "ok":
@@ -207,7 +232,7 @@ def check_case(aprsph, aprsph_mpi, mpiexec, out, name, problem, sets, defect=Fal
         if snapshots(d) != snapshots(one):
             raise Mismatch(f"{name} np{np_}: snapshots {snapshots(d)} against {snapshots(one)}")
         f = compare_snapshots(one, d, [(s, s) for s in snapshots(one)], tol)
-        c = compare_conservation(one, d, tol)
+        c = max(compare_conservation(one, d, tol), compare_other_series(one, d, tol))
         m, w = compare_metrics(one, d)
         lines.append(f"{np_} processes: fields {f:.2g}, totals {c:.2g} (bound {tol:.2g}), {m} metrics within "
                      f"{w:.2g} (bound {METRIC_REL:g})")

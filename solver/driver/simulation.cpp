@@ -28,9 +28,10 @@ namespace {
 template <int D>
 void refuse_unsupported_domain(const Simulation<D>& sim) {
   if (!sim.domain) return;
-  const char* unsupported = !sim.modules().empty()                   ? "step modules (APR, accretion, probes)"
+  const bool modules_distributed = std::all_of(sim.modules().begin(), sim.modules().end(),
+                                               [](const auto& m) { return m->distributed(); });
+  const char* unsupported = !modules_distributed                    ? "step modules other than accretion (APR, probes)"
                             : sim.integrator.individual_timesteps    ? "individual timesteps"
-                            : sim.hydro.shear_viscosity != HydroConfig::ShearViscosity::none ? "a physical viscosity"
                                                                      : nullptr;
   if (unsupported) throw InputError(std::string("a run over several processes does not yet support ") + unsupported);
 }
@@ -101,6 +102,21 @@ void Simulation<D>::inherit_accreted_force(std::size_t k, int i) {
 // timesteps they are already velocity changes and `half` is ignored).
 template <int D>
 void Simulation<D>::kick_inherited(double half) {
+  if (domain && !point_masses.empty()) {
+    // Each process inherited the forces of the gas it accreted: every process adds all of them.
+    pm_inherited_.resize(point_masses.size(), Vec<D>::Zero());
+    pm_inherited_moment_.resize(point_masses.size(), Vec3::Zero());
+    std::vector<double> flat;
+    for (std::size_t k = 0; k < point_masses.size(); ++k) {
+      for (int a = 0; a < D; ++a) flat.push_back(pm_inherited_[k][a]);
+      for (int a = 0; a < 3; ++a) flat.push_back(pm_inherited_moment_[k][a]);
+    }
+    timed("exchange", [&] { domain->sum_over_processes(flat); });
+    for (std::size_t k = 0, at = 0; k < point_masses.size(); ++k) {
+      for (int a = 0; a < D; ++a) pm_inherited_[k][a] = flat[at++];
+      for (int a = 0; a < 3; ++a) pm_inherited_moment_[k][a] = flat[at++];
+    }
+  }
   if (pm_inherited_.empty()) return;
   const double scale = integrator.individual_timesteps ? 1.0 : half;
   auto& pm = point_masses;
@@ -293,6 +309,9 @@ void Simulation<D>::derivatives(double dt_switch) {
   // The tree's h must follow the new smoothing lengths for the symmetric force query.
   timed("tree", [&] { tree_.refit(particles.pos, particles.h); });
   viscosity_stage(active);
+  // The force pass reads the velocity gradient of the ghosts too.
+  if (domain && hydro.shear_viscosity != HydroConfig::ShearViscosity::none)
+    timed("exchange", [&] { domain->refresh_ghosts(particles); });
   ForceResult fr;
   resize_timestep_state();
   timed("force", [&] {

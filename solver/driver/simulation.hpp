@@ -65,6 +65,10 @@ class StepModule {
   // True for a module that only reads the state (a probe measuring during the run): a run over
   // several processes runs it on rank 0, on every particle gathered there before each step.
   virtual bool observer() const { return false; }
+  // True for a module that acts on every process's share when the simulation has a domain
+  // (accretion: each process tests its own gas, and every process applies every event to the
+  // point masses it holds). A run over several processes refuses the modules that are neither.
+  virtual bool distributed() const { return false; }
 };
 
 struct StepTimers {
@@ -164,8 +168,9 @@ class Simulation {
 
   // Decomposed over processes (solver/mpi): this process's share. Null, the default: every
   // particle is owned and no hook runs. Global steps of hydrodynamics with point masses (held by
-  // every process; the gas's kicks on live ones summed over the processes) for now: initialise()
-  // refuses a domain with step modules, individual timesteps or physical viscosity.
+  // every process; the gas's kicks on live ones summed over the processes), physical viscosity
+  // and distributed modules (accretion) for now: initialise() and prepare_restart() refuse a
+  // domain with other step modules or individual timesteps.
   std::shared_ptr<Domain<D>> domain;
 
  private:

@@ -1,6 +1,8 @@
 // Accretion onto point masses (Bate, Bonnell & Price 1995), instantiated for 1, 2 and 3 dimensions.
 #include "solver/physics/accretion.hpp"
 
+#include <algorithm>
+#include <cstring>
 #include <iomanip>
 #include <sstream>
 
@@ -19,11 +21,54 @@ Vec3 as3(const Vec<D>& v) {
 }
 
 // Kinetic + thermal + gravitational energy of gas and point masses (the accretion sink term is
-// the difference across an accretion event; the state between is the same but for it).
+// the difference across an accretion event; the state between is the same but for it); over
+// several processes, of every process's gas.
 template <int D>
 double energy_of(const Simulation<D>& sim) {
-  const Conserved c = conserved_totals(sim.particles, sim.point_masses, sim.gravity);
-  return c.total_energy();
+  if (sim.domain)
+    return conserved_totals_shared(sim.particles, sim.point_masses, sim.gravity,
+                                   [&](const std::vector<double>& x) { return sim.domain->gather_everywhere(x); })
+        .total_energy();
+  return conserved_totals(sim.particles, sim.point_masses, sim.gravity).total_energy();
+}
+
+// One gas particle taken by point mass k, as the point masses' update needs it.
+template <int D>
+struct AccretionEvent {
+  ParticleId id = 0;
+  int k = -1;
+  double mass = 0.0;
+  Vec<D> pos = Vec<D>::Zero(), vel = Vec<D>::Zero();
+};
+
+// Every process's events, in id order, on every process (the order does not depend on how the
+// gas is shared out). Events travel as doubles (the id's bits copied, not converted), padded to
+// the longest list with id 0, which no particle has.
+template <int D>
+std::vector<AccretionEvent<D>> events_of_every_process(Domain<D>& domain, const std::vector<AccretionEvent<D>>& mine) {
+  constexpr std::size_t per = 3 + 2 * D;
+  const std::size_t most = static_cast<std::size_t>(-domain.min_over_processes(-static_cast<double>(mine.size())));
+  std::vector<double> flat(most * per, 0.0);
+  for (std::size_t e = 0; e < mine.size(); ++e) {
+    double* f = &flat[e * per];
+    std::memcpy(&f[0], &mine[e].id, sizeof(double));
+    f[1] = mine[e].k;
+    f[2] = mine[e].mass;
+    for (int a = 0; a < D; ++a) f[3 + a] = mine[e].pos[a], f[3 + D + a] = mine[e].vel[a];
+  }
+  const std::vector<double> all = domain.gather_everywhere(flat);
+  std::vector<AccretionEvent<D>> out;
+  for (std::size_t at = 0; at + per <= all.size(); at += per) {
+    AccretionEvent<D> ev;
+    std::memcpy(&ev.id, &all[at], sizeof(double));
+    if (ev.id == 0) continue;
+    ev.k = static_cast<int>(all[at + 1]);
+    ev.mass = all[at + 2];
+    for (int a = 0; a < D; ++a) ev.pos[a] = all[at + 3 + a], ev.vel[a] = all[at + 3 + D + a];
+    out.push_back(ev);
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+  return out;
 }
 
 }  // namespace
@@ -70,24 +115,33 @@ void Accretion<D>::before_step(Simulation<D>& sim) {
     if (!p.fixed[candidates[a]]) target[a] = accreting_point_mass(p, pm, candidates[a]);
   bool any = false;
   for (int t : target) any = any || t >= 0;
+  if (sim.domain) any = sim.domain->min_over_processes(any ? 0.0 : 1.0) == 0.0;  // every process together
   if (!any) return;
 
   const double e_before = energy_of(sim);
   std::vector<char> drop(p.size(), 0);
   std::vector<long> n_step(pm.size(), 0);
   std::vector<double> dm_step(pm.size(), 0.0);
-  // In candidate (index) order, so the sums are the same whatever the thread count.
+  // In candidate (index) order, so the sums are the same whatever the thread count; each accreted
+  // particle's force goes to its point mass (summed over the processes at the kick).
+  std::vector<AccretionEvent<D>> events;
   for (int a = 0; a < n; ++a) {
     const int k = target[a];
     if (k < 0) continue;
     const int i = candidates[a];
-    this_step_.push_back({p.id[i], p.mass[i], as3<D>(p.pos[i]), as3<D>(p.vel[i])});
+    events.push_back({p.id[i], k, p.mass[i], p.pos[i], p.vel[i]});
     sim.inherit_accreted_force(static_cast<std::size_t>(k), i);
-    const double m = p.mass[i] * sim.defects.accretion_mass_factor, M = pm.mass[k], M1 = M + m;
-    const Vec3 l_before = M * as3<D>(pm.pos[k]).cross(as3<D>(pm.vel[k])) + m * as3<D>(p.pos[i]).cross(as3<D>(p.vel[i]));
+    drop[i] = 1;
+  }
+  if (sim.domain) events = events_of_every_process(*sim.domain, events);
+  for (const AccretionEvent<D>& ev : events) {
+    const int k = ev.k;
+    this_step_.push_back({ev.id, ev.mass, as3<D>(ev.pos), as3<D>(ev.vel)});
+    const double m = ev.mass * sim.defects.accretion_mass_factor, M = pm.mass[k], M1 = M + m;
+    const Vec3 l_before = M * as3<D>(pm.pos[k]).cross(as3<D>(pm.vel[k])) + m * as3<D>(ev.pos).cross(as3<D>(ev.vel));
     if (!pm.fixed[k]) {
-      pm.pos[k] = (M * pm.pos[k] + m * p.pos[i]) / M1;
-      pm.vel[k] = (M * pm.vel[k] + m * p.vel[i]) / M1;
+      pm.pos[k] = (M * pm.pos[k] + m * ev.pos) / M1;
+      pm.vel[k] = (M * pm.vel[k] + m * ev.vel) / M1;
     }
     pm.mass[k] = M1;
     // What the new orbital angular momentum does not carry is the point mass's spin.
@@ -96,7 +150,6 @@ void Accretion<D>::before_step(Simulation<D>& sim) {
     pm.n_accreted[k] += 1;
     n_step[k] += 1;
     dm_step[k] += m;
-    drop[i] = 1;
   }
   p.remove_if(drop);
   energy_removed_ += e_before - energy_of(sim);

@@ -7,6 +7,8 @@
 // mass; the orbital angular momentum that position does not carry becomes the point mass's spin),
 // so mass, momentum and angular momentum of gas plus point masses are unchanged to round-off; the
 // energy the merger removes (relative kinetic, thermal and potential) is summed as a sink term.
+// Over several processes (Simulation::domain) each tests its own gas, and every process applies
+// every event of the step to the point masses it holds, in id order.
 #pragma once
 #include <map>
 #include <string>
@@ -39,6 +41,7 @@ template <int D>
 class Accretion : public StepModule<D> {
  public:
   const char* name() const override { return "accretion"; }
+  bool distributed() const override { return true; }
   void before_step(Simulation<D>& sim) override;
   // accretion.csv: a row per point mass that accreted during a step (AccretionRow).
   std::vector<SeriesFile> series_files() const override;

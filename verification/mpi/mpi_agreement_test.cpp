@@ -279,6 +279,29 @@ TEST(MpiAgreement, FlybyWithLivePointMassesMatchesOneProcess) {
   expect_disc_agreement("stellar_flyby", {"disc.n=2000", "n_snapshots=0"}, 80, 16.0, 1.0, false);
 }
 
+// A spreading ring (spreading_ring, 2000 particles, 40 global steps) with its physical viscosity
+// and its accretion module, about a live star whose accretion radius (0.95, tests skipped inside
+// 0.9) cuts into the ring: each process accretes its own gas, every process applies every event to
+// the star in id order, and the accreted gas's forces are summed over the processes. The same
+// particles must be accreted, the rest and the star must agree to round-off.
+TEST(MpiAgreement, SpreadingRingWithViscosityAndAccretionMatchesOneProcess) {
+  const std::vector<std::string> o{"ring.n=2000", "star.fixed=false", "star.r_acc=0.95", "star.r_acc_inner=0.9",
+                                   "n_snapshots=0"};
+  const auto serial = run<2>("spreading_ring", o, 40, nullptr);
+  auto dom = std::make_shared<MpiDomain<2>>(MPI_COMM_WORLD);
+  const auto parallel = run<2>("spreading_ring", o, 40, dom);
+  if (world_rank() != 0) return;
+  const Difference d = compare(parallel, serial, 1.0, 1.0);
+  print("2D spreading ring with accretion", d);
+  std::printf("  gas left %zu of 2000 (after step 1: %zu); star |dx| %.3g, |dv| %.3g\n", serial.particles.back().size(),
+              serial.particles.front().size(), d.pm_pos, d.pm_vel);
+  ASSERT_TRUE(d.same_ids);
+  EXPECT_LT(serial.particles.back().size(), serial.particles.front().size());  // accretion went on
+  EXPECT_LE(d.worst(), kRoundOff);
+  EXPECT_LE(d.momentum, kRoundOff);
+  EXPECT_LE(d.energy, kRoundOff);
+}
+
 // Empty shares at the start (rank 0 holds the whole scene): the first exchange hands out the shares.
 TEST(MpiAgreement, StartsFromOneProcessHoldingEverything) {
   const auto serial = run<2>("sod_shock", {"nx=48", "n_snapshots=0"}, 20, nullptr);
@@ -374,8 +397,6 @@ std::string refusal(const std::string& problem, const std::vector<std::string>& 
 TEST(MpiAgreement, RefusesWhatItDoesNotYetDistribute) {
   EXPECT_NE(refusal("apr_static_box", {"n_snapshots=0"}).find("step modules"), std::string::npos);
   EXPECT_NE(refusal("sod_shock", {"nx=32", "individual_timesteps=true"}).find("individual timesteps"), std::string::npos);
-  EXPECT_NE(refusal("sod_shock", {"nx=32", "shear_viscosity=constant", "nu=0.01"}).find("physical viscosity"),
-            std::string::npos);
   EXPECT_EQ(refusal("sod_shock", {"nx=32"}), "");
 }
 

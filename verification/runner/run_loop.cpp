@@ -191,6 +191,13 @@ std::string conservation_row(const Simulation<D>& sim, const Conserved& c, doubl
   return os.str();
 }
 
+// The rows the modules made since the last call, dropped (the processes that write no files).
+template <int D>
+void discard_module_rows(const Simulation<D>& sim) {
+  std::map<std::string, std::vector<std::string>> rows;
+  for (const auto& m : sim.modules()) m->take_series_rows(rows);
+}
+
 // The stability gates after a step (stability_gates.hpp). Over several processes every process
 // learns whether any failed and all stop together; one that failed alone names it on its stderr.
 template <int D>
@@ -227,7 +234,8 @@ void configure_solver(Simulation<D>& sim, const ParamSet& params, const RunOptio
 // Builds the scene (fresh) or reads it from the snapshot, with the modules' state (restart and
 // resume); returns the snapshot's metadata (empty for a fresh run).
 // Over several processes the modules that only observe are handed to `observers` (the run loop
-// runs them on rank 0 on the gathered particles); any other is refused.
+// runs them on rank 0 on the gathered particles), distributed ones (accretion) stay; any other
+// is refused.
 template <int D>
 SnapshotMeta start_simulation(const SceneFns<D>& fns, const ParamSet& params, const RunOptions& opt,
                               Simulation<D>& sim, std::vector<std::unique_ptr<StepModule<D>>>* observers = nullptr) {
@@ -235,12 +243,22 @@ SnapshotMeta start_simulation(const SceneFns<D>& fns, const ParamSet& params, co
   // Over several processes, each keeps its share of what all of them set up or read.
   const auto share = [&] {
     if (!opt.decomposition.active()) return;
+    // Distributed modules (accretion) stay, and act on every process's share; probes beside them
+    // would not see what they record on the other processes, so they are refused together.
+    bool distributed = false;
+    std::vector<std::unique_ptr<StepModule<D>>> kept;
     for (auto& m : sim.take_modules()) {
-      if (!m->observer())
+      if (!m->observer() && !m->distributed())
         throw InputError(std::string("a run over several processes does not yet support the step module '") +
-                         m->name() + "' (APR, accretion and twin runs are not distributed yet)");
-      if (observers) observers->push_back(std::move(m));
+                         m->name() + "' (APR and twin runs are not distributed yet)");
+      distributed = distributed || m->distributed();
+      if (m->distributed()) kept.push_back(std::move(m));
+      else if (observers) observers->push_back(std::move(m));
     }
+    if (distributed && observers && !observers->empty())
+      throw InputError(std::string("a run over several processes does not yet support the probe '") +
+                       observers->front()->name() + "' beside accretion (it would see one process's accretion only)");
+    for (auto& m : kept) sim.add_module(std::move(m));
     sim.domain = opt.decomposition.make<D>();
     sim.domain->take_share(sim.particles, sim.box);
     if (sim.domain->rank() != 0) sim.particle_updates = 0;  // so their sum is the run's count
@@ -365,8 +383,11 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
   const SnapshotMeta start = start_simulation(fns, params, opt, sim, &observers);
   const bool observing = !observers.empty();  // the same on every process: each set up the same scene
   for (auto& m : observers) whole.add_module(std::move(m));
-  // What the series, snapshots and measurements read: the run, or `whole` (rank 0).
+  // What the series, snapshots and measurements read: the run, or `whole` (rank 0); and which of
+  // the two holds the modules (their series and state): over several processes `whole` holds the
+  // probes, the run the distributed modules (never both).
   const Simulation<D>& seen = sim.domain ? whole : sim;
+  const Simulation<D>& with_modules = sim.domain && sim.modules().empty() ? whole : sim;
   const bool resume = opt.resume;
   // Over several processes rank 0 alone writes files.
   const bool root = on_root(sim);
@@ -381,7 +402,7 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
   if (root) {
     series.emplace(dir.string(), resume ? &start.run_state : nullptr);
     series->open(kConservation, kConservationHeader);
-    open_module_series(seen, *series);
+    open_module_series(with_modules, *series);
   }
   // What looks at every particle: the run itself, or every process's share gathered on rank 0
   // (null on the others). Called by every process together.
@@ -421,13 +442,14 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
     const std::string row = conservation_row(sim, rec.origin.c0, rec.origin.n0);
     if (series) (*series)[kConservation].append(row);
     track_drift_max(sim, rec.origin, rec.origin.c0, rec.metrics);
-    if (series) append_module_rows(seen, *series);
+    if (series) append_module_rows(with_modules, *series);
+    else discard_module_rows(sim);
   }
   const double cpu0 = process_cpu_seconds();
   const auto wall0 = std::chrono::steady_clock::now();
   const auto wall_now = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(); };
   const auto write_to = [&](const fs::path& file, const Measurement* m) {
-    if (const Simulation<D>* w = whole_run()) rec.write(*w, *series, file, m, wall_now());
+    if (const Simulation<D>* w = whole_run()) rec.write(*w, *series, file, m, wall_now(), &with_modules);
   };
   auto write_snap = [&](const Measurement* m) {
     const std::string name = snapshot_name(rec.next_snapshot++);
@@ -484,7 +506,8 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
       if (series) (*series)[kConservation].append(row);
       track_drift_max(sim, rec.origin, c, rec.metrics);
     }
-    if (series) append_module_rows(seen, *series);
+    if (series) append_module_rows(with_modules, *series);
+    else discard_module_rows(sim);
     while (next_measure < measure_times.size() && measure_times[next_measure] <= sim.time)
       do_measure(static_cast<int>(next_measure++));
     bool snap_now = false;

@@ -42,8 +42,10 @@ struct RunRecord {
   nlohmann::json snapshots = nlohmann::json::array();
   const InvariantMonitor<D>* invariants = nullptr;  // its tallies go into every snapshot
 
+  // `modules_of`: the simulation whose modules' state is saved, if not `sim` (a run over several
+  // processes writes the particles gathered on rank 0, beside the run's own modules).
   void write(const Simulation<D>& sim, const TimeSeriesSet& series, const std::filesystem::path& file,
-             const Measurement* m, double wall) {
+             const Measurement* m, double wall, const Simulation<D>* modules_of = nullptr) {
     meta.datasets = m ? m->datasets : std::map<std::string, std::vector<double>>{};
     meta.run_state.clear();
     meta.run_notes.clear();
@@ -54,7 +56,7 @@ struct RunRecord {
     save_metrics(metrics, meta.run_state);
     meta.run_state["next_snapshot"] = next_snapshot;
     meta.run_state["wall_seconds"] = wall_before + wall;
-    for (const auto& mod : sim.modules()) mod->save_state(meta.module_state);
+    for (const auto& mod : (modules_of ? modules_of : &sim)->modules()) mod->save_state(meta.module_state);
     write_snapshot(file.string(), sim, meta);
   }
 };
