@@ -60,7 +60,8 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
     // The peak gradient's q0 and df(q0), once per pass (kernels::PeakGradient); q0 = 0 when off.
     const double peak_q0 = cfg.peak_gradient ? kernels::PeakGradient<K>::q0() : 0.0;
     const double peak_df = K::df(peak_q0);
-    auto dfq = [peak_q0, peak_df](double q) { return q < peak_q0 ? peak_df : K::df(q); };
+    // Inlined by force: GCC left it out of line in the full build (8% of a 3D Sod step).
+    auto dfq = [peak_q0, peak_df](double q) APRSPH_KERNEL_INLINE_LAMBDA { return q < peak_q0 ? peak_df : K::df(q); };
     const std::size_t n = p.size();
     const bool disc = cfg.disc_viscosity;
     const bool viscous = cfg.shear_viscosity != HydroConfig::ShearViscosity::none;

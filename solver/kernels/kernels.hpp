@@ -10,6 +10,17 @@
 
 namespace aprsph::kernels {
 
+// The shapes are evaluated once or twice per pair in the hot loops; GCC left Quintic::df out of
+// line in the force pass of the full build (7% of a 3D Sod step in the call alone), so they are
+// inlined by force.
+#if defined(__GNUC__)
+#define APRSPH_KERNEL_INLINE inline __attribute__((always_inline))
+#define APRSPH_KERNEL_INLINE_LAMBDA __attribute__((always_inline))
+#else
+#define APRSPH_KERNEL_INLINE inline
+#define APRSPH_KERNEL_INLINE_LAMBDA
+#endif
+
 constexpr double kPi = 3.14159265358979323846;
 
 enum class KernelKind { cubic, quintic, wendland2, wendland4, wendland6 };
@@ -18,12 +29,12 @@ enum class KernelKind { cubic, quintic, wendland2, wendland4, wendland6 };
 struct Cubic {
   static constexpr double kSupport = 2.0;
   static constexpr const char* kName = "cubic";
-  static double f(double q) {
+  APRSPH_KERNEL_INLINE static double f(double q) {
     if (q < 1.0) return 0.25 * (2 - q) * (2 - q) * (2 - q) - (1 - q) * (1 - q) * (1 - q);
     if (q < 2.0) return 0.25 * (2 - q) * (2 - q) * (2 - q);
     return 0.0;
   }
-  static double df(double q) {
+  APRSPH_KERNEL_INLINE static double df(double q) {
     if (q < 1.0) return -0.75 * (2 - q) * (2 - q) + 3.0 * (1 - q) * (1 - q);
     if (q < 2.0) return -0.75 * (2 - q) * (2 - q);
     return 0.0;
@@ -35,15 +46,15 @@ struct Cubic {
 struct Quintic {
   static constexpr double kSupport = 3.0;
   static constexpr const char* kName = "quintic";
-  static double p5(double x) { return x * x * x * x * x; }
-  static double p4(double x) { return x * x * x * x; }
-  static double f(double q) {
+  APRSPH_KERNEL_INLINE static double p5(double x) { return x * x * x * x * x; }
+  APRSPH_KERNEL_INLINE static double p4(double x) { return x * x * x * x; }
+  APRSPH_KERNEL_INLINE static double f(double q) {
     if (q < 1.0) return p5(3 - q) - 6 * p5(2 - q) + 15 * p5(1 - q);
     if (q < 2.0) return p5(3 - q) - 6 * p5(2 - q);
     if (q < 3.0) return p5(3 - q);
     return 0.0;
   }
-  static double df(double q) {
+  APRSPH_KERNEL_INLINE static double df(double q) {
     if (q < 1.0) return -5 * p4(3 - q) + 30 * p4(2 - q) - 75 * p4(1 - q);
     if (q < 2.0) return -5 * p4(3 - q) + 30 * p4(2 - q);
     if (q < 3.0) return -5 * p4(3 - q);
@@ -62,7 +73,7 @@ struct Wendland {
   static constexpr double kSupport = 2.0;
   static constexpr const char* kName = Order == 2 ? "wendland2" : Order == 4 ? "wendland4" : "wendland6";
   // Multidimensional (2D/3D) shape and derivative in q.
-  static double f3(double q) {
+  APRSPH_KERNEL_INLINE static double f3(double q) {
     const double x = 0.5 * q;
     if (x >= 1.0) return 0.0;
     const double a = 1 - x;
@@ -70,7 +81,7 @@ struct Wendland {
     else if constexpr (Order == 4) return a * a * a * a * a * a * (1 + 6 * x + 35.0 / 3.0 * x * x);
     else return a * a * a * a * a * a * a * a * (1 + 8 * x + 25 * x * x + 32 * x * x * x);
   }
-  static double df3(double q) {
+  APRSPH_KERNEL_INLINE static double df3(double q) {
     const double x = 0.5 * q;
     if (x >= 1.0) return 0.0;
     const double a = 1 - x;
@@ -79,7 +90,7 @@ struct Wendland {
     else if constexpr (Order == 4) return 0.5 * (-56.0 / 3.0 * x * (1 + 5 * x) * a * a * a * a * a);
     else return 0.5 * (-22 * x * (1 + 7 * x + 16 * x * x) * a * a * a * a * a * a * a);
   }
-  static double f1(double q) {
+  APRSPH_KERNEL_INLINE static double f1(double q) {
     const double x = 0.5 * q;
     if (x >= 1.0) return 0.0;
     const double a = 1 - x;
@@ -87,7 +98,7 @@ struct Wendland {
     else if constexpr (Order == 4) return a * a * a * a * a * (1 + 5 * x + 8 * x * x);
     else return a * a * a * a * a * a * a * (1 + 7 * x + 19 * x * x + 21 * x * x * x);
   }
-  static double df1(double q) {
+  APRSPH_KERNEL_INLINE static double df1(double q) {
     const double x = 0.5 * q;
     if (x >= 1.0) return 0.0;
     const double a = 1 - x;
@@ -112,12 +123,12 @@ struct Wendland {
 template <class K, int D>
 struct Bound {
   static constexpr double kSupport = K::kSupport;
-  static double f(double q) {
+  APRSPH_KERNEL_INLINE static double f(double q) {
     if constexpr (std::is_same_v<K, Cubic> || std::is_same_v<K, Quintic>) return K::f(q);
     else if constexpr (D == 1) return K::f1(q);
     else return K::f3(q);
   }
-  static double df(double q) {
+  APRSPH_KERNEL_INLINE static double df(double q) {
     if constexpr (std::is_same_v<K, Cubic> || std::is_same_v<K, Quintic>) return K::df(q);
     else if constexpr (D == 1) return K::df1(q);
     else return K::df3(q);
@@ -174,7 +185,7 @@ struct PeakGradient {
     }();
     return q;
   }
-  static double df(double q) { return q < q0() ? K::df(q0()) : K::df(q); }
+  APRSPH_KERNEL_INLINE static double df(double q) { return q < q0() ? K::df(q0()) : K::df(q); }
 };
 
 inline KernelKind parse_kernel(std::string_view s) {

@@ -25,25 +25,36 @@ struct Neighbour {
 // to Box::separation for the pairs that interact), h_j and the particle index, in tree order.
 template <int D>
 struct CellCache {
+  // Entries [0, size()) are valid; the arrays are kept at their capacity, so a push is a store.
   std::vector<double> x[D], s[D];
   std::vector<double> h;
   std::vector<int> j;
-  int size() const { return static_cast<int>(j.size()); }
-  void clear() {
+  int size() const { return n_; }
+  void clear() { n_ = 0; }
+  // Room for `extra` more entries before the pushes that fill them.
+  void reserve_more(int extra) {
+    if (n_ + extra <= static_cast<int>(j.size())) return;
+    const std::size_t cap = std::max<std::size_t>(2 * j.size(), n_ + extra);
     for (int a = 0; a < D; ++a) {
-      x[a].clear();
-      s[a].clear();
+      x[a].resize(cap);
+      s[a].resize(cap);
     }
-    h.clear();
-    j.clear();
+    h.resize(cap);
+    j.resize(cap);
   }
   void push(const Vec<D>& xj, const double* sj, double hj, int idx) {
+    reserve_more(1);
+    push_reserved(xj, sj, hj, idx);
+  }
+  // A push after reserve_more, kept only if `keep` (written either way, so there is no branch).
+  void push_reserved(const Vec<D>& xj, const double* sj, double hj, int idx, bool keep = true) {
     for (int a = 0; a < D; ++a) {
-      x[a].push_back(xj[a]);
-      s[a].push_back(sj[a]);
+      x[a][n_] = xj[a];
+      s[a][n_] = sj[a];
     }
-    h.push_back(hj);
-    j.push_back(idx);
+    h[n_] = hj;
+    j[n_] = idx;
+    n_ += keep;
   }
   // Separation x_i - x_j (minimum image) of entry c.
   Vec<D> dx(const Vec<D>& xi, int c) const {
@@ -81,6 +92,7 @@ struct CellCache {
   std::vector<double> r2;  // scratch of select*: |x_i - x_j|^2 per entry
 
  private:
+  int n_ = 0;
   void distances(const Vec<D>& xi) {
     const int n = size();
     r2.resize(n);
@@ -421,20 +433,26 @@ class NeighbourTree {
         none = none || ns[ax] == 0;
       }
       if (none) continue;
-      for (int k = nd.begin; k < nd.end; ++k) {
-        const double r2 = point_r2(k);
-        if (single) {
-          // The common case: one image per axis.
-          double d2p = 0.0, sv[D];
+      int images = 1;
+      for (int ax = 0; ax < D; ++ax) images *= ns[ax];
+      out.reserve_more(images * (nd.end - nd.begin));
+      if (single) {
+        // The common case: one image per axis.
+        double sv[D];
+        for (int ax = 0; ax < D; ++ax) sv[ax] = sh[ax][0];
+        for (int k = nd.begin; k < nd.end; ++k) {
+          double d2p = 0.0;
           for (int ax = 0; ax < D; ++ax) {
-            sv[ax] = sh[ax][0];
             const double y = x_[k][ax] + sv[ax];
             const double d = gap(y, y, lo[ax], hi[ax]);
             d2p += d * d;
           }
-          if (d2p < r2) out.push(x_[k], sv, h_[k], static_cast<int>(perm_[k]));
-          continue;
+          out.push_reserved(x_[k], sv, h_[k], static_cast<int>(perm_[k]), d2p < point_r2(k));
         }
+        continue;
+      }
+      for (int k = nd.begin; k < nd.end; ++k) {
+        const double r2 = point_r2(k);
         double g2[D][3];
         for (int ax = 0; ax < D; ++ax)
           for (int m = 0; m < ns[ax]; ++m) {
@@ -450,7 +468,7 @@ class NeighbourTree {
             d2p += g2[ax][idx[ax]];
             sv[ax] = sh[ax][idx[ax]];
           }
-          if (d2p < r2) out.push(x_[k], sv, h_[k], static_cast<int>(perm_[k]));
+          if (d2p < r2) out.push_reserved(x_[k], sv, h_[k], static_cast<int>(perm_[k]));
           int ax = 0;
           while (ax < D && ++idx[ax] == ns[ax]) idx[ax++] = 0;
           if (ax == D) break;
