@@ -25,9 +25,11 @@ inline double density_from_h(double m, double h, double h_fact) {
 
 // Neighbours are gathered within this factor of the kernel radius, so h may grow a little
 // during the iteration without a new search. Only the cost depends on it, not the results (the sums
-// take the candidates with r < support h in tree order): 1.05 keeps the cell caches small; an h that
-// grows past it is re-filtered from the cache or, beyond the cache, re-gathered from the tree.
-constexpr double kSearchFactor = 1.05;
+// take the candidates with r < support h in tree order). An h that grows past it is re-filtered from
+// the cell cache or, beyond the cache, re-gathered from the tree. Measured on a jittered 3D lattice,
+// quintic, one thread (density pass per particle): 1.05 3.41 us, 1.03 3.28, 1.02 3.06, 1.01 3.02,
+// 1.0 3.80 (re-searches); 1.02 leaves room for the growth of h in an expansion.
+constexpr double kSearchFactor = 1.02;
 
 struct DensityStats {
   long iterations = 0;    // total Newton/bisection iterations
