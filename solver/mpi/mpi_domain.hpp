@@ -99,15 +99,23 @@ class MpiDomain final : public Domain<D> {
     std::iota(all.begin(), all.end(), 0);
     std::vector<char> mine;
     pack(p, all, nullptr, mine);
-    const int my_bytes = static_cast<int>(mine.size());
+    // Counted in particle records, not bytes: an int of bytes overflows beyond about 7 million
+    // particles of 300 bytes on the root.
+    const RecordType rec(particle_bytes(p, false));
+    const int my_count = checked_count(p.size());
     std::vector<int> counts(size_), displs(size_, 0);
-    MPI_Gather(&my_bytes, 1, MPI_INT, counts.data(), 1, MPI_INT, root, comm_);
+    MPI_Gather(&my_count, 1, MPI_INT, counts.data(), 1, MPI_INT, root, comm_);
     std::vector<char> buf;
     if (rank_ == root) {
-      for (int r = 1; r < size_; ++r) displs[r] = displs[r - 1] + counts[r - 1];
-      buf.resize(static_cast<std::size_t>(displs[size_ - 1] + counts[size_ - 1]));
+      long total = 0;
+      for (int r = 0; r < size_; ++r) {
+        displs[r] = checked_count(static_cast<std::size_t>(total));
+        total += counts[r];
+      }
+      checked_count(static_cast<std::size_t>(total));
+      buf.resize(static_cast<std::size_t>(total) * rec.bytes);
     }
-    MPI_Gatherv(mine.data(), my_bytes, MPI_BYTE, buf.data(), counts.data(), displs.data(), MPI_BYTE, root, comm_);
+    MPI_Gatherv(mine.data(), my_count, rec.type, buf.data(), counts.data(), displs.data(), rec.type, root, comm_);
     // The id allocator continues past every id any process has handed out.
     std::uint64_t next = p.ids.next;
     MPI_Reduce(rank_ == root ? MPI_IN_PLACE : &next, &next, 1, MPI_UINT64_T, MPI_MAX, root, comm_);
@@ -154,8 +162,8 @@ class MpiDomain final : public Domain<D> {
     if (defect_stale_ghosts) return;
     std::vector<std::vector<char>> out(size_);
     for (int r = 0; r < size_; ++r) pack(p, send_[r], nullptr, out[r], refreshed);
-    std::vector<char> in = all_to_all(out);
     const std::size_t per = particle_bytes(p, false, refreshed);
+    std::vector<char> in = all_to_all(out, per);
     if (in.size() != per * ghost_slots_.size()) throw std::logic_error("MpiDomain: ghost refresh size mismatch");
     const char* src = in.data();
     for (int slot : ghost_slots_) {
@@ -353,27 +361,49 @@ class MpiDomain final : public Domain<D> {
     }
   }
 
-  // Sends out[r] to rank r; returns what arrived, in rank order.
-  std::vector<char> all_to_all(const std::vector<std::vector<char>>& out) {
+  // One packed particle record of `bytes` bytes as an MPI datatype, so message counts and offsets
+  // are in particles.
+  struct RecordType {
+    MPI_Datatype type;
+    std::size_t bytes;
+    explicit RecordType(std::size_t b) : bytes(b) {
+      MPI_Type_contiguous(static_cast<int>(b), MPI_BYTE, &type);
+      MPI_Type_commit(&type);
+    }
+    ~RecordType() { MPI_Type_free(&type); }
+    RecordType(const RecordType&) = delete;
+    RecordType& operator=(const RecordType&) = delete;
+  };
+  static int checked_count(std::size_t n) {
+    if (n > static_cast<std::size_t>(INT32_MAX))
+      throw std::runtime_error("MpiDomain: more than 2^31 particles in one message");
+    return static_cast<int>(n);
+  }
+
+  // Sends out[r] (whole records of `per` bytes) to rank r; returns what arrived, in rank order.
+  std::vector<char> all_to_all(const std::vector<std::vector<char>>& out, std::size_t per) {
+    const RecordType rec(per);
     std::vector<int> sc(size_), rc(size_), sd(size_, 0), rd(size_, 0);
     for (int r = 0; r < size_; ++r) {
-      if (out[r].size() > static_cast<std::size_t>(INT32_MAX)) throw std::runtime_error("MpiDomain: a message beyond 2 GB");
-      sc[r] = static_cast<int>(out[r].size());
-      bytes_sent_ += r == rank_ ? 0.0 : static_cast<double>(sc[r]);
+      if (out[r].size() % per != 0) throw std::logic_error("MpiDomain: a message of partial records");
+      sc[r] = checked_count(out[r].size() / per);
+      bytes_sent_ += r == rank_ ? 0.0 : static_cast<double>(out[r].size());
     }
     MPI_Alltoall(sc.data(), 1, MPI_INT, rc.data(), 1, MPI_INT, comm_);
     std::vector<char> send;
+    long sent = 0;
     for (int r = 0; r < size_; ++r) {
-      sd[r] = static_cast<int>(send.size());
+      sd[r] = checked_count(static_cast<std::size_t>(sent));
+      sent += sc[r];
       send.insert(send.end(), out[r].begin(), out[r].end());
     }
     long total = 0;
     for (int r = 0; r < size_; ++r) {
-      rd[r] = static_cast<int>(total);
+      rd[r] = checked_count(static_cast<std::size_t>(total));
       total += rc[r];
     }
-    std::vector<char> in(static_cast<std::size_t>(total));
-    MPI_Alltoallv(send.data(), sc.data(), sd.data(), MPI_BYTE, in.data(), rc.data(), rd.data(), MPI_BYTE, comm_);
+    std::vector<char> in(static_cast<std::size_t>(total) * per);
+    MPI_Alltoallv(send.data(), sc.data(), sd.data(), rec.type, in.data(), rc.data(), rd.data(), rec.type, comm_);
     return in;
   }
 
@@ -418,7 +448,7 @@ class MpiDomain final : public Domain<D> {
       pack(p, leave[r], &carried, out[r]);
       migrated_ += static_cast<long>(leave[r].size());
     }
-    const std::vector<char> in = all_to_all(out);
+    const std::vector<char> in = all_to_all(out, particle_bytes(p, true));
     p.remove_if(gone);
     std::size_t w = 0;
     for (std::size_t r = 0; r < gone.size(); ++r)
@@ -519,7 +549,7 @@ class MpiDomain final : public Domain<D> {
     }
     std::vector<std::vector<char>> out(size_);
     for (int r = 0; r < size_; ++r) pack(p, send_[r], &carried, out[r]);
-    const std::vector<char> in = all_to_all(out);
+    const std::vector<char> in = all_to_all(out, particle_bytes(p, true));
     h_exchanged_ = p.h;
     unpack_append(p, in, &carried);
     ghost_count_ = static_cast<long>(p.size() - n);
