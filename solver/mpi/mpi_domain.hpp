@@ -99,8 +99,8 @@ class MpiDomain final : public Domain<D> {
     std::iota(all.begin(), all.end(), 0);
     std::vector<char> mine;
     pack(p, all, nullptr, mine);
-    // Counted in particle records, not bytes: an int of bytes overflows beyond about 7 million
-    // particles of 300 bytes on the root.
+    // Counted in particle records, not bytes: an int of bytes overflows at 2^31 bytes on the root
+    // (a 3D Noh of 15.6 million particles on 2 processes did).
     const RecordType rec(particle_bytes(p, false));
     const int my_count = checked_count(p.size());
     std::vector<int> counts(size_), displs(size_, 0);
