@@ -405,10 +405,18 @@ void run_dim(const Problem& problem, const ParamSet& params, const RunOptions& o
     open_module_series(with_modules, *series);
   }
   // What looks at every particle: the run itself, or every process's share gathered on rank 0
-  // (null on the others). Called by every process together.
+  // (null on the others). Called by every process together. The particles change only in a step,
+  // so a second call at the same step and time (a snapshot beside a measurement and an
+  // invariants check) reuses the gather; every process takes the same decision.
+  long gathered_step = -1;
+  double gathered_time = NAN;
   const auto whole_run = [&]() -> const Simulation<D>* {
     if (!sim.domain) return &sim;
-    gather_whole(sim, whole);
+    if (sim.step_count != gathered_step || !(sim.time == gathered_time)) {
+      gather_whole(sim, whole);
+      gathered_step = sim.step_count;
+      gathered_time = sim.time;
+    }
     return root ? &whole : nullptr;
   };
   // The run-time invariants; over several processes checked on rank 0 on the gathered particles,
