@@ -23,6 +23,10 @@ namespace aprsph::kernels {
 
 constexpr double kPi = 3.14159265358979323846;
 
+// max(x, 0) written as a select on values, which GCC vectorises as a compare and mask (std::max's
+// references became a branch that kept the loop scalar); +0 for x <= 0.
+APRSPH_KERNEL_INLINE double pos(double x) { return x > 0.0 ? x : 0.0; }
+
 enum class KernelKind { cubic, quintic, wendland2, wendland4, wendland6 };
 
 // M4 cubic spline, support 2h.
@@ -59,6 +63,17 @@ struct Quintic {
     if (q < 2.0) return -5 * p4(3 - q) + 30 * p4(2 - q);
     if (q < 3.0) return -5 * p4(3 - q);
     return 0.0;
+  }
+  // The same shapes without branches, for loops the compiler vectorises: (n - q)^k_+ with
+  // max(0, n - q). Inside the support each sum adds exact zeros to the branch's terms (x - 6 * 0 +
+  // 15 * 0 = x), so f_flat and df_flat return f's and df's bits; beyond it they return +-0.
+  APRSPH_KERNEL_INLINE static double f_flat(double q) {
+    const double a = pos(3 - q), b = pos(2 - q), c = pos(1 - q);
+    return p5(a) - 6 * p5(b) + 15 * p5(c);
+  }
+  APRSPH_KERNEL_INLINE static double df_flat(double q) {
+    const double a = pos(3 - q), b = pos(2 - q), c = pos(1 - q);
+    return -5 * p4(a) + 30 * p4(b) - 75 * p4(c);
   }
   static constexpr double norm(int d) {
     return d == 1 ? 1.0 / 120.0 : d == 2 ? 7.0 / (478.0 * kPi) : 1.0 / (120.0 * kPi);
@@ -106,6 +121,32 @@ struct Wendland {
     else if constexpr (Order == 4) return 0.5 * (-14 * x * (1 + 4 * x) * a * a * a * a);
     else return 0.5 * (-6 * x * (3 + 18 * x + 35 * x * x) * a * a * a * a * a * a);
   }
+  // Without branches (see Quintic::f_flat): a = max(0, 1 - x) gives the same bits inside the
+  // support and +-0 beyond it.
+  APRSPH_KERNEL_INLINE static double f3_flat(double q) {
+    const double x = 0.5 * q, a = pos(1 - x);
+    if constexpr (Order == 2) return a * a * a * a * (1 + 4 * x);
+    else if constexpr (Order == 4) return a * a * a * a * a * a * (1 + 6 * x + 35.0 / 3.0 * x * x);
+    else return a * a * a * a * a * a * a * a * (1 + 8 * x + 25 * x * x + 32 * x * x * x);
+  }
+  APRSPH_KERNEL_INLINE static double df3_flat(double q) {
+    const double x = 0.5 * q, a = pos(1 - x);
+    if constexpr (Order == 2) return 0.5 * (-20 * x * a * a * a);
+    else if constexpr (Order == 4) return 0.5 * (-56.0 / 3.0 * x * (1 + 5 * x) * a * a * a * a * a);
+    else return 0.5 * (-22 * x * (1 + 7 * x + 16 * x * x) * a * a * a * a * a * a * a);
+  }
+  APRSPH_KERNEL_INLINE static double f1_flat(double q) {
+    const double x = 0.5 * q, a = pos(1 - x);
+    if constexpr (Order == 2) return a * a * a * (1 + 3 * x);
+    else if constexpr (Order == 4) return a * a * a * a * a * (1 + 5 * x + 8 * x * x);
+    else return a * a * a * a * a * a * a * (1 + 7 * x + 19 * x * x + 21 * x * x * x);
+  }
+  APRSPH_KERNEL_INLINE static double df1_flat(double q) {
+    const double x = 0.5 * q, a = pos(1 - x);
+    if constexpr (Order == 2) return 0.5 * (-12 * x * a * a);
+    else if constexpr (Order == 4) return 0.5 * (-14 * x * (1 + 4 * x) * a * a * a * a);
+    else return 0.5 * (-6 * x * (3 + 18 * x + 35 * x * x) * a * a * a * a * a * a);
+  }
   static constexpr double norm3(int d) {
     // Wendland constants for unit support (Dehnen & Aly 2012, table 1), divided by H^d = 2^d.
     if constexpr (Order == 2) return d == 2 ? 7.0 / kPi / 4.0 : 21.0 / (2.0 * kPi) / 8.0;
@@ -132,6 +173,19 @@ struct Bound {
     if constexpr (std::is_same_v<K, Cubic> || std::is_same_v<K, Quintic>) return K::df(q);
     else if constexpr (D == 1) return K::df1(q);
     else return K::df3(q);
+  }
+  // Branch-free forms (the same bits inside the support, +-0 beyond); the cubic keeps its branches.
+  APRSPH_KERNEL_INLINE static double f_flat(double q) {
+    if constexpr (std::is_same_v<K, Cubic>) return K::f(q);
+    else if constexpr (std::is_same_v<K, Quintic>) return K::f_flat(q);
+    else if constexpr (D == 1) return K::f1_flat(q);
+    else return K::f3_flat(q);
+  }
+  APRSPH_KERNEL_INLINE static double df_flat(double q) {
+    if constexpr (std::is_same_v<K, Cubic>) return K::df(q);
+    else if constexpr (std::is_same_v<K, Quintic>) return K::df_flat(q);
+    else if constexpr (D == 1) return K::df1_flat(q);
+    else return K::df3_flat(q);
   }
   static constexpr double norm() {
     if constexpr (std::is_same_v<K, Cubic> || std::is_same_v<K, Quintic>) return K::norm(D);

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 
 #include "solver/kernels/kernels.hpp"
 
@@ -68,4 +69,37 @@ TEST(Kernels, CompactSupportAndParsing) {
   EXPECT_EQ((Bound<Wendland<2>, 3>::w(2.0, 1.0)), 0.0);
   EXPECT_EQ(parse_kernel("wendland2"), KernelKind::wendland2);
   EXPECT_THROW(parse_kernel("gaussian"), std::invalid_argument);
+}
+
+// The branch-free shapes the vectorised pair loops use must return the branched shapes' bits
+// inside the support (the loops' results are then the same bits as before), and zero beyond it.
+template <class B>
+void check_flat_bits() {
+  for (int k = 0; k <= 40000; ++k) {
+    const double q = B::kSupport * 1.1 * k / 40000.0;
+    const double f = B::f(q), f_flat = B::f_flat(q), df = B::df(q), df_flat = B::df_flat(q);
+    if (q < B::kSupport) {
+      ASSERT_EQ(std::memcmp(&f, &f_flat, sizeof f), 0) << "f at q = " << q;
+      ASSERT_EQ(std::memcmp(&df, &df_flat, sizeof df), 0) << "df at q = " << q;
+    } else {
+      ASSERT_EQ(f_flat, 0.0) << q;  // +-0: added to a sum of positive terms it changes nothing
+      ASSERT_EQ(df_flat, 0.0) << q;
+    }
+  }
+  // The pieces' ends exactly, where a select and a branch could part ways.
+  for (const double q : {0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0})
+    if (q < B::kSupport) {
+      ASSERT_EQ(B::f(q), B::f_flat(q)) << q;
+      ASSERT_EQ(B::df(q), B::df_flat(q)) << q;
+    }
+}
+
+TEST(Kernels, BranchFreeShapesHaveTheSameBits) {
+  check_flat_bits<Bound<Quintic, 1>>();
+  check_flat_bits<Bound<Quintic, 3>>();
+  check_flat_bits<Bound<Wendland<2>, 1>>();
+  check_flat_bits<Bound<Wendland<2>, 3>>();
+  check_flat_bits<Bound<Wendland<4>, 2>>();
+  check_flat_bits<Bound<Wendland<6>, 3>>();
+  check_flat_bits<Bound<Cubic, 2>>();
 }
