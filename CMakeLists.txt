@@ -41,11 +41,14 @@ endif()
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 
 # Warnings and optimisation flags as an INTERFACE target that every layer links.
+# -fno-trapping-math: nothing here reads floating-point exception flags, and with it GCC turns the
+# pair loops' conditions into selects and vectorises them (forces.hpp, density.hpp); the values
+# are the same (no reassociation: the sums keep their order and their bits).
 add_library(aprsph_options INTERFACE)
 target_compile_options(aprsph_options INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter
-  $<$<CONFIG:Release>:-O3 -fno-math-errno>
-  $<$<CONFIG:RelWithDebInfo>:-O2 -fno-math-errno>)
+  $<$<CONFIG:Release>:-O3 -fno-math-errno -fno-trapping-math>
+  $<$<CONFIG:RelWithDebInfo>:-O2 -fno-math-errno -fno-trapping-math>)
 if(APRSPH_NATIVE)
   target_compile_options(aprsph_options INTERFACE -march=native)
 endif()
