@@ -44,6 +44,7 @@ namespace detail {
 // filled only for number-density smoothing lengths).
 struct Candidates {
   std::vector<double> r, m, mvr, vr;
+  mutable std::vector<double> f, df;  // scratch of density_sums: the kernel at each candidate
   bool with_vr = false;
   bool drop_self = false;  // test-only (InjectedDefects::density_no_self): leave out the particle itself
   template <int D>
@@ -107,10 +108,23 @@ inline Sums density_sums(const Candidates& c, double h) {
   const double hinv = 1.0 / h;
   double f_sum = 0.0, dh_sum = 0.0, dv_sum = 0.0;
   double nf_sum = 0.0, ndh_sum = 0.0, ndv_sum = 0.0;
-  for (std::size_t k = 0; k < c.r.size(); ++k) {
+  // The kernel's values first, in a loop of their own that the compiler vectorises (branch-free
+  // shapes with the same bits); the sums then run in candidate order as before.
+  const std::size_t n = c.r.size();
+  c.f.resize(n);
+  c.df.resize(n);
+  double* __restrict fv = c.f.data();
+  double* __restrict dfv = c.df.data();
+  const double* __restrict rv = c.r.data();
+  for (std::size_t k = 0; k < n; ++k) {
+    const double q = rv[k] * hinv;
+    fv[k] = K::f_flat(q);
+    dfv[k] = K::df_flat(q);
+  }
+  for (std::size_t k = 0; k < n; ++k) {
     const double q = c.r[k] * hinv;
     if (q >= K::kSupport) continue;
-    const double f = K::f(q), df = K::df(q);
+    const double f = fv[k], df = dfv[k];
     f_sum += c.m[k] * f;
     dh_sum += c.m[k] * (D * f + q * df);
     dv_sum += c.mvr[k] * df;

@@ -32,6 +32,21 @@ struct ForceWorkspace {
   std::vector<typename ParticleSet<D>::MatD> tvisc;
 };
 
+// One particle's pair terms, laid out for the two-loop pair path of compute_forces: the
+// separation, the acceleration's coefficient m_j g / r, m_j du and the signal speed of each pair.
+template <int D>
+struct PairTerms {
+  std::vector<double> dx[D], coef, mdu, vsig;
+  void resize(int n) {
+    if (static_cast<int>(coef.size()) >= n) return;
+    for (auto& v : dx) v.resize(n);
+    coef.resize(n);
+    mdu.resize(n);
+    vsig.resize(n);
+  }
+};
+static_assert(sizeof(Vec<3>) == 3 * sizeof(double), "velocities are read as a flat array of D doubles each");
+
 // Computes acc, dudt (and the per-particle timestep) for `active` particles using velocities
 // `vel` and internal energies `u` (the predicted values at the force time). With a physical shear
 // viscosity (cfg.shear_viscosity), `nu` holds every particle's kinematic viscosity and p.dvdx
@@ -64,6 +79,8 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
     auto dfq = [peak_q0, peak_df](double q) APRSPH_KERNEL_INLINE_LAMBDA { return q < peak_q0 ? peak_df : K::df(q); };
     const std::size_t n = p.size();
     const bool disc = cfg.disc_viscosity;
+    // The two-loop pair path (force_one) covers the usual physics; the rest goes through `pair`.
+    const bool flat = !disc && !defects.break_symmetry;
     const bool viscous = cfg.shear_viscosity != HydroConfig::ShearViscosity::none;
     if (viscous && (!nu || nu->size() != n || p.dvdx.size() != n))
       throw InputError("the physical viscosity needs every particle's nu and velocity gradient");
@@ -103,6 +120,7 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
       std::vector<Neighbour<D>> nb;
       CellCache<D> cache;
       std::vector<int> sel;
+      PairTerms<D> terms;
       double dt_local = INFINITY, dtc_local = INFINITY, dtf_local = INFINITY, dtv_local = INFINITY;
       long pairs_local = 0;
       auto force_one = [&](int i, CellCache<D>* cc, auto number_tag, auto viscous_tag) {
@@ -169,7 +187,112 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
           dudt += m_j * du;
           vsig_max = std::max(vsig_max, std::max(c_i, c_j) + beta * std::max(0.0, -vdotr));
         };
-        if (cc) {
+        bool flat_done = false;
+        if constexpr (!kNumber && !kViscous) {
+          if (cc && flat) {
+            // The common case in two loops: every pair's terms first, in a loop without branches
+            // that the compiler vectorises (the same expressions as `pair`, selects for its
+            // conditions), then the sums in cache order, as `pair` makes them: the same bits.
+            const Vec<D> xi = p.pos[i];
+            cc->select_symmetric(xi, h_i, K::kSupport, sel);
+            const int ns = static_cast<int>(sel.size());
+            terms.resize(ns);
+            const int* __restrict sv = sel.data();
+            const int* __restrict jv = cc->j.data();
+            const double* __restrict r2v = cc->r2.data();
+            // One named pointer per axis (an array of pointers read in the loop kept it scalar).
+            const double* __restrict x0 = cc->x[0].data();
+            const double* __restrict x1 = cc->x[D > 1 ? 1 : 0].data();
+            const double* __restrict x2 = cc->x[D > 2 ? 2 : 0].data();
+            const double* __restrict s0 = cc->s[0].data();
+            const double* __restrict s1 = cc->s[D > 1 ? 1 : 0].data();
+            const double* __restrict s2 = cc->s[D > 2 ? 2 : 0].data();
+            double* __restrict o0 = terms.dx[0].data();
+            double* __restrict o1 = terms.dx[D > 1 ? 1 : 0].data();
+            double* __restrict o2 = terms.dx[D > 2 ? 2 : 0].data();
+            double* __restrict oa = terms.coef.data();
+            double* __restrict ou = terms.mdu.data();
+            double* __restrict os = terms.vsig.data();
+            const double* __restrict vv = vel.data()->data();
+            const double* __restrict mv = p.mass.data();
+            const double* __restrict rhov = p.rho.data();
+            const double* __restrict uv = u.data();
+            const double* __restrict gn = gnorm.data();
+            const double* __restrict hv = hinv.data();
+            const double* __restrict csv = cs.data();
+            const double* __restrict prov = pro.data();
+            const double* __restrict orv = orho.data();
+            const double* __restrict avv = avc.data();
+            const double* __restrict pv = pres.data();
+            // Captured values as locals: loads through the closure under a condition are not
+            // if-converted, and the loop stays scalar.
+            const double pq0 = peak_q0, pdf = peak_df, au = alpha_u, bt = beta;
+            // The particle's own position and velocity as plain doubles (Eigen's element access
+            // in the loop kept it scalar).
+            const double xi0 = xi[0], xi1 = xi[D > 1 ? 1 : 0], xi2 = xi[D > 2 ? 2 : 0];
+            const double vi0 = v_i[0], vi1 = v_i[D > 1 ? 1 : 0], vi2 = v_i[D > 2 ? 2 : 0];
+            // The outputs are this thread's own arrays, apart from everything the loop reads (GCC
+            // does not take __restrict on locals as proof).
+            // Conductivity as a compile-time choice: a select on a run-time flag kept it scalar.
+            auto fill = [&](auto conduct_tag) APRSPH_KERNEL_INLINE_LAMBDA {
+            constexpr bool kConduct = decltype(conduct_tag)::value;
+#pragma GCC ivdep
+            for (int a = 0; a < ns; ++a) {
+              const int k = sv[a];
+              const int j = jv[k];
+              double d[D];
+              d[0] = (xi0 - x0[k]) - s0[k];
+              if constexpr (D > 1) d[1] = (xi1 - x1[k]) - s1[k];
+              if constexpr (D > 2) d[2] = (xi2 - x2[k]) - s2[k];
+              const double r = std::sqrt(r2v[k]);
+              const double rinv = 1.0 / r;
+              const double m_j = mv[j];
+              const double qi_r = r * hi_inv, qj_r = r * hv[j];
+              const double dwi = gnorm_i * (qi_r < pq0 ? pdf : K::df_flat(qi_r));
+              const double dwj = gn[j] * (qj_r < pq0 ? pdf : K::df_flat(qj_r));
+              const double c_j = csv[j];
+              double vd = (vi0 - vv[D * j]) * d[0];
+              if constexpr (D > 1) vd = vd + (vi1 - vv[D * j + 1]) * d[1];
+              if constexpr (D > 2) vd = vd + (vi2 - vv[D * j + 2]) * d[2];
+              const double vdotr = vd * rinv;
+              double g = pro_i * dwi + prov[j] * dwj;
+              double du = pro_i * vdotr * dwi;
+              const double qi = -0.5 * (avc_i - bt * vdotr) * vdotr * orho_i;
+              const double qj = -0.5 * (avv[j] - bt * vdotr) * vdotr * orv[j];
+              const bool closing = vdotr < 0.0;
+              g = closing ? g + (qi * dwi + qj * dwj) : g;
+              du = closing ? du + qi * vdotr * dwi : du;
+              if constexpr (kConduct) {
+                const double rho_ij = 0.5 * (rho_i + rhov[j]);
+                const double vsig_u = std::sqrt(std::abs(P_i - pv[j]) / rho_ij);
+                du += au * vsig_u * (u_i - uv[j]) * 0.5 * (dwi * orho_i + dwj * orv[j]);
+              }
+              o0[a] = d[0];
+              if constexpr (D > 1) o1[a] = d[1];
+              if constexpr (D > 2) o2[a] = d[2];
+              oa[a] = m_j * g * rinv;
+              ou[a] = m_j * du;
+              const double cmax = c_i < c_j ? c_j : c_i;
+              const double close = -vdotr > 0.0 ? -vdotr : 0.0;
+              os[a] = cmax + bt * close;
+            }
+            };
+            if (conduct) fill(std::true_type{});
+            else fill(std::false_type{});
+            for (int a = 0; a < ns; ++a) {
+              if (jv[sv[a]] == i) continue;
+              ++pairs_local;
+              acc[0] -= oa[a] * o0[a];
+              if constexpr (D > 1) acc[1] -= oa[a] * o1[a];
+              if constexpr (D > 2) acc[2] -= oa[a] * o2[a];
+              dudt += ou[a];
+              vsig_max = std::max(vsig_max, os[a]);
+            }
+            flat_done = true;
+          }
+        }
+        if (flat_done) {
+        } else if (cc) {
           // The cache entries within support max(h_i, h_j), in tree order as symmetric() gives them.
           const Vec<D> xi = p.pos[i];
           cc->select_symmetric(xi, h_i, K::kSupport, sel);
