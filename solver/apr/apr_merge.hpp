@@ -176,11 +176,20 @@ void merge_particles(ParticleSet<D>& p, const Box<D>& box, const AprZones<D>& zo
   bool tree_built = false;
   std::vector<Neighbour<D>> nb;
   std::vector<int> recipients;
+  // The candidates by level in one pass over the particles (a pass per level cost max_level
+  // passes: 10 at the default). Each level's list is in index order, and a pair merged at one
+  // level joins the next level's list in its place, so every level sees the candidates the
+  // scan of all particles gave.
+  std::vector<std::vector<int>> by_level(static_cast<std::size_t>(cfg.max_level) + 1);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const int level = p.level[i];
+    if (is_candidate[i] && level >= 1 && level <= cfg.max_level && !p.fixed[i]) by_level[level].push_back(static_cast<int>(i));
+  }
+  std::vector<int> merged;
   for (int level = cfg.max_level; level >= 1; --level) {
     std::vector<int> idx;
-    for (std::size_t i = 0; i < p.size(); ++i)
-      if (is_candidate[i] && !drop[i] && !p.fixed[i] && p.level[i] == level && zones.target(p.pos[i]) < level)
-        idx.push_back(static_cast<int>(i));
+    for (const int i : by_level[level])
+      if (!drop[i] && zones.target(p.pos[i]) < level) idx.push_back(i);
     if (idx.size() < 2) continue;
     // The unscaled h: the h ramp gives children near the boundary the coarse h, and 1.5 coarse
     // h let a 1D Sod run merge two interleaved pairs into particles 0.15 h apart.
@@ -218,6 +227,15 @@ void merge_particles(ParticleSet<D>& p, const Box<D>& box, const AprZones<D>& zo
       detail::write_merged(p, a, b, s);
       drop[b] = 1;
       ++ledger.merges;
+      if (is_candidate[a] && level >= 2) merged.push_back(a);
+    }
+    if (!merged.empty()) {
+      std::sort(merged.begin(), merged.end());
+      std::vector<int>& next = by_level[level - 1];
+      std::vector<int> joined(next.size() + merged.size());
+      std::merge(next.begin(), next.end(), merged.begin(), merged.end(), joined.begin());
+      next.swap(joined);
+      merged.clear();
     }
   }
 }
