@@ -45,7 +45,6 @@ struct PairTerms {
     vsig.resize(n);
   }
 };
-static_assert(sizeof(Vec<3>) == 3 * sizeof(double), "velocities are read as a flat array of D doubles each");
 
 // Computes acc, dudt (and the per-particle timestep) for `active` particles using velocities
 // `vel` and internal energies `u` (the predicted values at the force time). With a physical shear
@@ -80,6 +79,8 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
     const std::size_t n = p.size();
     const bool disc = cfg.disc_viscosity;
     // The two-loop pair path (force_one) covers the usual physics; the rest goes through `pair`.
+    // It reads the velocities as a flat array of D doubles each.
+    static_assert(sizeof(Vec<D>) == D * sizeof(double));
     const bool flat = !disc && !defects.break_symmetry;
     const bool viscous = cfg.shear_viscosity != HydroConfig::ShearViscosity::none;
     if (viscous && (!nu || nu->size() != n || p.dvdx.size() != n))
@@ -231,51 +232,51 @@ ForceResult compute_forces(ParticleSet<D>& p, const NeighbourTree<D>& tree, cons
             // in the loop kept it scalar).
             const double xi0 = xi[0], xi1 = xi[D > 1 ? 1 : 0], xi2 = xi[D > 2 ? 2 : 0];
             const double vi0 = v_i[0], vi1 = v_i[D > 1 ? 1 : 0], vi2 = v_i[D > 2 ? 2 : 0];
-            // The outputs are this thread's own arrays, apart from everything the loop reads (GCC
-            // does not take __restrict on locals as proof).
             // Conductivity as a compile-time choice: a select on a run-time flag kept it scalar.
             auto fill = [&](auto conduct_tag) APRSPH_KERNEL_INLINE_LAMBDA {
-            constexpr bool kConduct = decltype(conduct_tag)::value;
+              constexpr bool kConduct = decltype(conduct_tag)::value;
+              // The outputs are this thread's own arrays, apart from everything the loop reads
+              // (GCC does not take __restrict on locals as proof).
 #pragma GCC ivdep
-            for (int a = 0; a < ns; ++a) {
-              const int k = sv[a];
-              const int j = jv[k];
-              double d[D];
-              d[0] = (xi0 - x0[k]) - s0[k];
-              if constexpr (D > 1) d[1] = (xi1 - x1[k]) - s1[k];
-              if constexpr (D > 2) d[2] = (xi2 - x2[k]) - s2[k];
-              const double r = std::sqrt(r2v[k]);
-              const double rinv = 1.0 / r;
-              const double m_j = mv[j];
-              const double qi_r = r * hi_inv, qj_r = r * hv[j];
-              const double dwi = gnorm_i * (qi_r < pq0 ? pdf : K::df_flat(qi_r));
-              const double dwj = gn[j] * (qj_r < pq0 ? pdf : K::df_flat(qj_r));
-              const double c_j = csv[j];
-              double vd = (vi0 - vv[D * j]) * d[0];
-              if constexpr (D > 1) vd = vd + (vi1 - vv[D * j + 1]) * d[1];
-              if constexpr (D > 2) vd = vd + (vi2 - vv[D * j + 2]) * d[2];
-              const double vdotr = vd * rinv;
-              double g = pro_i * dwi + prov[j] * dwj;
-              double du = pro_i * vdotr * dwi;
-              const double qi = -0.5 * (avc_i - bt * vdotr) * vdotr * orho_i;
-              const double qj = -0.5 * (avv[j] - bt * vdotr) * vdotr * orv[j];
-              const bool closing = vdotr < 0.0;
-              g = closing ? g + (qi * dwi + qj * dwj) : g;
-              du = closing ? du + qi * vdotr * dwi : du;
-              if constexpr (kConduct) {
-                const double rho_ij = 0.5 * (rho_i + rhov[j]);
-                const double vsig_u = std::sqrt(std::abs(P_i - pv[j]) / rho_ij);
-                du += au * vsig_u * (u_i - uv[j]) * 0.5 * (dwi * orho_i + dwj * orv[j]);
+              for (int a = 0; a < ns; ++a) {
+                const int k = sv[a];
+                const int j = jv[k];
+                double d[D];
+                d[0] = (xi0 - x0[k]) - s0[k];
+                if constexpr (D > 1) d[1] = (xi1 - x1[k]) - s1[k];
+                if constexpr (D > 2) d[2] = (xi2 - x2[k]) - s2[k];
+                const double r = std::sqrt(r2v[k]);
+                const double rinv = 1.0 / r;
+                const double m_j = mv[j];
+                const double qi_r = r * hi_inv, qj_r = r * hv[j];
+                const double dwi = gnorm_i * (qi_r < pq0 ? pdf : K::df_flat(qi_r));
+                const double dwj = gn[j] * (qj_r < pq0 ? pdf : K::df_flat(qj_r));
+                const double c_j = csv[j];
+                double vd = (vi0 - vv[D * j]) * d[0];
+                if constexpr (D > 1) vd = vd + (vi1 - vv[D * j + 1]) * d[1];
+                if constexpr (D > 2) vd = vd + (vi2 - vv[D * j + 2]) * d[2];
+                const double vdotr = vd * rinv;
+                double g = pro_i * dwi + prov[j] * dwj;
+                double du = pro_i * vdotr * dwi;
+                const double qi = -0.5 * (avc_i - bt * vdotr) * vdotr * orho_i;
+                const double qj = -0.5 * (avv[j] - bt * vdotr) * vdotr * orv[j];
+                const bool closing = vdotr < 0.0;
+                g = closing ? g + (qi * dwi + qj * dwj) : g;
+                du = closing ? du + qi * vdotr * dwi : du;
+                if constexpr (kConduct) {
+                  const double rho_ij = 0.5 * (rho_i + rhov[j]);
+                  const double vsig_u = std::sqrt(std::abs(P_i - pv[j]) / rho_ij);
+                  du += au * vsig_u * (u_i - uv[j]) * 0.5 * (dwi * orho_i + dwj * orv[j]);
+                }
+                o0[a] = d[0];
+                if constexpr (D > 1) o1[a] = d[1];
+                if constexpr (D > 2) o2[a] = d[2];
+                oa[a] = m_j * g * rinv;
+                ou[a] = m_j * du;
+                const double cmax = c_i < c_j ? c_j : c_i;
+                const double close = -vdotr > 0.0 ? -vdotr : 0.0;
+                os[a] = cmax + bt * close;
               }
-              o0[a] = d[0];
-              if constexpr (D > 1) o1[a] = d[1];
-              if constexpr (D > 2) o2[a] = d[2];
-              oa[a] = m_j * g * rinv;
-              ou[a] = m_j * du;
-              const double cmax = c_i < c_j ? c_j : c_i;
-              const double close = -vdotr > 0.0 ? -vdotr : 0.0;
-              os[a] = cmax + bt * close;
-            }
             };
             if (conduct) fill(std::true_type{});
             else fill(std::false_type{});
