@@ -23,8 +23,8 @@ namespace aprsph::kernels {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// max(x, 0) written as a select on values, which GCC vectorises as a compare and mask (std::max's
-// references became a branch that kept the loop scalar); +0 for x <= 0.
+// max(x, 0) as a select on values, which GCC vectorises as a compare and mask (with
+// -fno-trapping-math, see CMakeLists.txt); +0 for x <= 0.
 APRSPH_KERNEL_INLINE double pos(double x) { return x > 0.0 ? x : 0.0; }
 
 enum class KernelKind { cubic, quintic, wendland2, wendland4, wendland6 };
